@@ -1,0 +1,31 @@
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+#include <vector>
+
+#include "commands.h"
+#include "rigcal_version.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "rigcal - target-free extrinsic calibration of every lidar on a rig by one joint\n"
+      "point-cluster bundle adjustment.\n\n"
+      "Exit codes: 0 ok, 1 usage or config error, 2 input data error,\n"
+      "            3 result not trustworthy (degenerate / not converged), 4 a lidar moved (regress)."};
+  app.set_version_flag("--version", std::string("rigcal ") + RIGCAL_VERSION);
+  app.require_subcommand(0, 1);
+
+  std::vector<rigcal::app::Command> commands;
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : rigcal::app::kUsage;
+  }
+  for (const auto& c : commands) {
+    if (c.app->parsed()) return c.run();
+  }
+  std::cout << app.help();
+  return rigcal::app::kOk;
+}

@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# The README's test command (and CI's, through .ci/run): build, then run every test except those
+# labelled slow. `scripts/test.sh --all` also runs the slow ones (Monte Carlo, large benchmarks).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/build.sh
+if [ "${1:-}" = "--all" ]; then
+  ctest --test-dir build --output-on-failure --timeout 3000
+else
+  ctest --test-dir build --output-on-failure --timeout 600 -LE slow
+fi

@@ -1,0 +1,35 @@
+include(GoogleTest)
+
+# Every tests/<label>/test_<name>.cpp is one test executable, its tests labelled <label>
+# (unit, integration, realdata, slow). A test file may add labels with a line
+# `// ctest-labels: slow` near the top.
+set(RIGCAL_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "shared real point clouds")
+
+add_library(rigcal_test_support INTERFACE)
+target_include_directories(rigcal_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(rigcal_test_support INTERFACE
+  RIGCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RIGCAL_SHARED_DATA_DIR="${RIGCAL_SHARED_DATA_DIR}"
+  RIGCAL_BINARY="$<TARGET_FILE:rigcal>")
+target_link_libraries(rigcal_test_support INTERFACE rigcal::pipeline GTest::gtest_main GTest::gmock)
+
+foreach(label unit integration realdata slow)
+  file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/test_*.cpp)
+  foreach(src ${_tests})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE rigcal_test_support)
+    rigcal_warnings(${name})
+    file(STRINGS ${src} _extra REGEX "^// ctest-labels:")
+    set(_labels ${label})
+    if(_extra)
+      string(REGEX REPLACE "^// ctest-labels:[ ]*" "" _extra "${_extra}")
+      string(REPLACE " " ";" _extra "${_extra}")
+      list(APPEND _labels ${_extra})
+    endif()
+    add_dependencies(${name} rigcal)
+    gtest_discover_tests(${name} PROPERTIES LABELS "${_labels}" DISCOVERY_TIMEOUT 60)
+  endforeach()
+endforeach()
+
+add_subdirectory(benchmarks)
