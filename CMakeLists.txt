@@ -39,6 +39,24 @@ function(rigcal_warnings target)
   endif()
 endfunction()
 
+# rigcal_library(<name> DEPS <public deps...> PRIVATE_DEPS <private deps...>): a library target
+# rigcal_<name> with alias rigcal::<name> from every .cpp below lib/<name> (INTERFACE while empty).
+function(rigcal_library name)
+  cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
+  file(GLOB_RECURSE _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  if(_src)
+    add_library(rigcal_${name} STATIC ${_src})
+    target_include_directories(rigcal_${name} PUBLIC ${PROJECT_SOURCE_DIR}/lib)
+    target_link_libraries(rigcal_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+    rigcal_warnings(rigcal_${name})
+  else()
+    add_library(rigcal_${name} INTERFACE)
+    target_include_directories(rigcal_${name} INTERFACE ${PROJECT_SOURCE_DIR}/lib)
+    target_link_libraries(rigcal_${name} INTERFACE ${ARG_DEPS})
+  endif()
+  add_library(rigcal::${name} ALIAS rigcal_${name})
+endfunction()
+
 add_subdirectory(lib)
 add_subdirectory(apps)
 

@@ -1,5 +1,4 @@
 # rigcal::pipeline - orchestration: ingest -> keyframes -> initial guess -> association ->
-# staged optimisation -> covariance -> outputs.
-add_library(rigcal_pipeline INTERFACE)
-add_library(rigcal::pipeline ALIAS rigcal_pipeline)
-target_link_libraries(rigcal_pipeline INTERFACE rigcal::core rigcal::io rigcal::sim)
+# staged optimisation -> covariance -> outputs. Ceres for the initial-guess problems. No PCL here.
+rigcal_library(pipeline DEPS rigcal::core rigcal::io rigcal::sim
+  PRIVATE_DEPS Ceres::ceres spdlog::spdlog)
