@@ -7,18 +7,22 @@
 
 namespace rigcal::test {
 
-/// Gradient of f at 0 by central differences: f(x) with x in R^n (x is the perturbation).
+/// Gradient of f at 0 by the fourth-order central difference
+/// (-f(2h) + 8 f(h) - 8 f(-h) + f(-2h)) / 12h: truncation O(h^4), so h can be large enough that
+/// round-off in f (eigenvalues of clusters at tens of metres) does not dominate.
 inline Eigen::VectorXd numericGradient(const std::function<double(const Eigen::VectorXd&)>& f, int n,
-                                       double h = 1e-6) {
+                                       double h = 1e-4) {
   Eigen::VectorXd g(n);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
   for (int i = 0; i < n; ++i) {
-    x(i) = h;
-    const double fp = f(x);
-    x(i) = -h;
-    const double fm = f(x);
+    double fs[4];
+    const double steps[4] = {2.0 * h, h, -h, -2.0 * h};
+    for (int k = 0; k < 4; ++k) {
+      x(i) = steps[k];
+      fs[k] = f(x);
+    }
     x(i) = 0.0;
-    g(i) = (fp - fm) / (2.0 * h);
+    g(i) = (-fs[0] + 8.0 * fs[1] - 8.0 * fs[2] + fs[3]) / (12.0 * h);
   }
   return g;
 }
