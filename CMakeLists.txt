@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(rigcal VERSION 0.1.0 LANGUAGES CXX)
+project(rigcal VERSION 0.1.0 LANGUAGES C CXX)  # C: PCL -> VTK -> MPI::MPI_C needs it
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
