@@ -1,0 +1,143 @@
+#include "core/voxel/voxel_cut.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+
+#include "core/voxel/cluster_builder.h"
+
+namespace rigcal {
+
+VoxelShape classifyScatter(const Mat3& A, double plane_threshold, double line_floor, Vec3* eigenvalues) {
+  const Eigen::SelfAdjointEigenSolver<Mat3> es(A, Eigen::EigenvaluesOnly);
+  const Vec3 lambda = es.eigenvalues().cwiseMax(0.0);  // ascending: lambda_3, lambda_2, lambda_1
+  if (eigenvalues) *eigenvalues = lambda;
+  const double l3 = lambda(0), l2 = lambda(1), l1 = lambda(2);
+  if (!(l1 > 0.0) || l2 < line_floor * l1) return VoxelShape::kLine;
+  if (l3 < plane_threshold * l2) return VoxelShape::kPlane;
+  return VoxelShape::kNeither;
+}
+
+namespace {
+
+class Cutter {
+ public:
+  Cutter(const VoxelCutContext& ctx, VoxelCutScratch* scratch, VoxelCutOutput* out)
+      : ctx_(ctx), s_(*ctx.settings), scratch_(*scratch), out_(*out) {}
+
+  void cut(std::size_t begin, std::size_t end, const Vec3& center, double half, int depth) {
+    const std::size_t n = end - begin;
+    if (n < static_cast<std::size_t>(s_.min_points)) return reject(VoxelRejection::kTooFewPoints, n);
+    if (countScans(begin, end) < s_.min_scans) return reject(VoxelRejection::kTooFewScans, n);
+
+    // World scatter of the voxel's points about its centre (|q| <= L keeps the digits), eq. 16.
+    Mat3 P = Mat3::Zero();
+    Vec3 v = Vec3::Zero();
+    for (std::size_t i = begin; i < end; ++i) {
+      const Vec3 q = worldPoint(scratch_.refs[i]) - center;
+      P.noalias() += q * q.transpose();
+      v += q;
+      scratch_.octant[i] = static_cast<unsigned char>((q.x() >= 0.0) | ((q.y() >= 0.0) << 1) | ((q.z() >= 0.0) << 2));
+    }
+    const double N = static_cast<double>(n);
+    const Vec3 m = v / N;
+    const VoxelShape shape = classifyScatter(P / N - m * m.transpose(), s_.plane_threshold, s_.line_floor);
+
+    if (shape == VoxelShape::kPlane) return emit(begin, end, FeatureKind::kPlane);
+    if (shape == VoxelShape::kLine && s_.edge_features) return emit(begin, end, FeatureKind::kEdge);
+    if (depth >= s_.max_depth)
+      return reject(shape == VoxelShape::kLine ? VoxelRejection::kLineLike : VoxelRejection::kNotPlanar, n);
+
+    // Split into 8 children by a stable counting sort on the octant, so each child's refs stay
+    // sorted by (scan, point) and the output does not depend on anything but the input.
+    std::array<std::size_t, 9> start{};
+    for (std::size_t i = begin; i < end; ++i) ++start[scratch_.octant[i] + 1];
+    for (int c = 0; c < 8; ++c) start[c + 1] += start[c];
+    std::array<std::size_t, 8> fill{};
+    for (int c = 0; c < 8; ++c) fill[c] = begin + start[c];
+    for (std::size_t i = begin; i < end; ++i) scratch_.tmp[fill[scratch_.octant[i]]++] = scratch_.refs[i];
+    std::copy(scratch_.tmp.begin() + begin, scratch_.tmp.begin() + end, scratch_.refs.begin() + begin);
+    const double h = 0.5 * half;
+    for (int c = 0; c < 8; ++c) {
+      const Vec3 child = center + Vec3((c & 1) ? h : -h, (c & 2) ? h : -h, (c & 4) ? h : -h);
+      cut(begin + start[c], begin + start[c + 1], child, h, depth + 1);
+    }
+  }
+
+ private:
+  Vec3 lidarPoint(const PointRef& r) const { return ctx_.scans[r.scan]->points.col(r.point).cast<double>(); }
+  Vec3 worldPoint(const PointRef& r) const { return ctx_.R_W_L[r.scan] * lidarPoint(r) + ctx_.t_W_L[r.scan]; }
+
+  int countScans(std::size_t begin, std::size_t end) const {
+    int count = 0;
+    for (std::size_t i = begin; i < end; ++i)
+      if (i == begin || scratch_.refs[i].scan != scratch_.refs[i - 1].scan) ++count;
+    return count;
+  }
+
+  void reject(VoxelRejection why, std::size_t n) {
+    ++out_.rejected_voxels[static_cast<int>(why)];
+    out_.rejected_points[static_cast<int>(why)] += n;
+  }
+
+  // One cluster per observing scan, in that scan's lidar frame (eq. 23) with its noise moments.
+  // The refs are sorted by scan, and scan indices by (keyframe, lidar), so the observations come
+  // out sorted as Feature requires.
+  void emit(std::size_t begin, std::size_t end, FeatureKind kind) {
+    Feature feature;
+    feature.kind = kind;
+    FeatureLabels labels;
+    std::size_t i = begin;
+    while (i < end) {
+      const std::uint32_t s = scratch_.refs[i].scan;
+      const int lidar = ctx_.lidar[s];
+      ClusterBuilder cluster;
+      NoiseAccumulator noise(ctx_.noise[static_cast<std::size_t>(lidar)]);
+      for (; i < end && scratch_.refs[i].scan == s; ++i) {
+        const Vec3 p_L = lidarPoint(scratch_.refs[i]);
+        cluster.add(p_L);
+        noise.add(p_L);
+        if (ctx_.has_labels) countLabel(ctx_.scans[s]->label[scratch_.refs[i].point], &labels);
+      }
+      feature.observations.push_back(ClusterObservation{ctx_.keyframe[s], lidar, cluster.finish(), noise.finish()});
+    }
+    std::sort(labels.begin(), labels.end(), [](const LabelCount& a, const LabelCount& b) { return a.label < b.label; });
+    std::uint32_t best = 0;
+    for (const LabelCount& c : labels)
+      if (c.label >= 0 && c.count > best) {
+        best = c.count;
+        feature.label = c.label;
+      }
+    out_.features.push_back(std::move(feature));
+    out_.labels.push_back(std::move(labels));
+  }
+
+  static void countLabel(std::int32_t label, FeatureLabels* labels) {
+    for (LabelCount& c : *labels)
+      if (c.label == label) {
+        ++c.count;
+        return;
+      }
+    labels->push_back(LabelCount{label, 1});
+  }
+
+  const VoxelCutContext& ctx_;
+  const VoxelSettings& s_;
+  VoxelCutScratch& scratch_;
+  VoxelCutOutput& out_;
+};
+
+}  // namespace
+
+void cutRootVoxel(const VoxelCutContext& ctx, const VoxelGrid::Root& root, double root_size_m,
+                  VoxelCutScratch* scratch, VoxelCutOutput* out) {
+  // The cut reorders refs, so it works on a transient copy of the root's (8-byte) references.
+  scratch->refs.assign(root.refs.begin(), root.refs.end());
+  scratch->tmp.resize(root.refs.size());
+  scratch->octant.resize(root.refs.size());
+  const double half = 0.5 * root_size_m;
+  const Vec3 center = Vec3(root.key.x, root.key.y, root.key.z) * root_size_m + Vec3::Constant(half);
+  Cutter(ctx, scratch, out).cut(0, root.refs.size(), center, half, 0);
+}
+
+}  // namespace rigcal
