@@ -6,6 +6,10 @@
 #include "commands.h"
 #include "rigcal_version.h"
 
+namespace rigcal::app {
+Command registerSimulate(CLI::App& parent, int argc, char** argv);
+}  // namespace rigcal::app
+
 int main(int argc, char** argv) {
   CLI::App app{
       "rigcal - target-free extrinsic calibration of every lidar on a rig by one joint\n"
@@ -16,6 +20,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
 
   std::vector<rigcal::app::Command> commands;
+  commands.push_back(rigcal::app::registerSimulate(app, argc, argv));
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,231 @@
+// `rigcal simulate`: runs lib/sim and writes the sweep directory, ground_truth.yaml and a
+// ready-to-run calibration config (docs/simulator.md).
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "io/point_file_write.h"
+#include "io/rig_yaml.h"
+#include "sim/random.h"
+#include "sim/simulator.h"
+
+namespace rigcal::app {
+
+namespace {
+namespace fs = std::filesystem;
+
+struct SimulateOptions {
+  std::string rig;
+  std::string scene = "room";
+  std::string mode = "stop-and-go";
+  std::string out;
+  double init_error_deg = 0.0;
+  double init_error_m = 0.0;
+  bool init_auto = false;
+  bool no_dropout = false;
+  bool force = false;
+  int threads = 2;
+  std::vector<double> axis_offset;
+  sim::SimulationSettings settings;
+  std::string command;  // canonical command line (without --out, --threads, --force)
+};
+
+// The command as typed, less the options that do not change the output, so regenerating into
+// another folder records the same command.
+std::string canonicalCommand(int argc, char** argv) {
+  std::string cmd = "rigcal";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--out" || a == "-o" || a == "--threads") {
+      ++i;
+      continue;
+    }
+    if (a.rfind("--out=", 0) == 0 || a.rfind("--threads=", 0) == 0 || a == "--force") continue;
+    cmd += " " + a;
+  }
+  return cmd;
+}
+
+int run(SimulateOptions& o) {
+  using Clock = std::chrono::steady_clock;
+  const auto t_start = Clock::now();
+  sim::SimulationSettings& s = o.settings;
+  if (fs::is_regular_file(o.rig)) {
+    io::RigFileResult rig = io::loadRigFile(o.rig);
+    if (!rig.ok) {
+      std::cerr << "rigcal simulate: " << rig.error << "\n";
+      return kUsage;
+    }
+    s.rig = rig.rig;
+  } else {
+    s.rig = sim::builtinRig(o.rig);
+    if (s.rig.lidars.empty()) {
+      std::cerr << "rigcal simulate: --rig '" << o.rig
+                << "' is neither a rig file nor a built-in rig (car-roof-4, mid100-avia)\n";
+      return kUsage;
+    }
+  }
+  if (!sim::parseSceneKind(o.scene, &s.scene.kind)) {
+    std::cerr << "rigcal simulate: --scene: expected room | outdoor | corridor | field, found '" << o.scene << "'\n";
+    return kUsage;
+  }
+  if (!sim::parseSweepMode(o.mode, &s.sweep.mode)) {
+    std::cerr << "rigcal simulate: --mode: expected stop-and-go | continuous | vehicle-loop, found '" << o.mode << "'\n";
+    return kUsage;
+  }
+  if (!o.axis_offset.empty()) s.sweep.axis_offset_m = Vec3(o.axis_offset[0], o.axis_offset[1], 0.0);
+  s.noise.dropout = !o.no_dropout;
+  s.num_threads = o.threads;
+  if (o.init_error_deg < 0 || o.init_error_m < 0) {
+    std::cerr << "rigcal simulate: --init-error-deg and --init-error-m must be >= 0\n";
+    return kUsage;
+  }
+
+  const fs::path out(o.out);
+  const fs::path sweep_dir = out / "sweep";
+  std::error_code ec;
+  if (fs::exists(sweep_dir) && !fs::is_empty(sweep_dir)) {
+    if (!o.force) {
+      std::cerr << "rigcal simulate: " << sweep_dir.string()
+                << " exists and is not empty (pass --force to replace it)\n";
+      return kUsage;
+    }
+    fs::remove_all(sweep_dir, ec);
+  }
+
+  const sim::SimulationResult result = sim::simulate(s);
+  if (!result.ok) {
+    std::cerr << "rigcal simulate: " << result.message << "\n";
+    return kUsage;
+  }
+  const double t_sim = std::chrono::duration<double>(Clock::now() - t_start).count();
+
+  std::size_t files = 0, points = 0;
+  std::string error;
+  for (const sim::SimulatedLidar& l : result.lidars) {
+    const fs::path dir = sweep_dir / l.name;
+    fs::create_directories(dir, ec);
+    if (ec) {
+      std::cerr << "rigcal simulate: cannot create " << dir.string() << ": " << ec.message() << "\n";
+      return kData;
+    }
+    for (const Scan& scan : l.scans) {
+      const fs::path file = dir / (std::to_string(scan.stamp_ns) + ".pcd");
+      if (!io::writeSweepPcd(file.string(), scan, &error)) {
+        std::cerr << "rigcal simulate: " << error << "\n";
+        return kData;
+      }
+      ++files;
+      points += scan.size();
+    }
+  }
+
+  io::GroundTruthInfo info;
+  info.rig_name = s.rig.name;
+  info.sweep_mode = sim::sweepModeName(s.sweep.mode);
+  info.seed = s.seed;
+  info.command = o.command;
+  const fs::path gt = out / "ground_truth.yaml", config = out / "config.yaml";
+  if (!io::writeGroundTruth(gt.string(), result, info, &error)) {
+    std::cerr << "rigcal simulate: " << error << "\n";
+    return kData;
+  }
+  std::map<std::string, io::InitialExtrinsic> initial;
+  for (std::size_t k = 0; k < result.lidars.size(); ++k) {
+    const sim::SimulatedLidar& l = result.lidars[k];
+    io::InitialExtrinsic guess;
+    guess.automatic = o.init_auto;
+    guess.T_B_L = sim::perturbExtrinsic(l.T_B_L, o.init_error_deg, o.init_error_m,
+                                        sim::mixSeed(s.seed, 0xc0ffee, k));
+    initial[l.name] = guess;
+  }
+  if (!io::writeCalibrationConfig(config.string(), "sweep/", result, initial, &error)) {
+    std::cerr << "rigcal simulate: " << error << "\n";
+    return kData;
+  }
+  const double t_total = std::chrono::duration<double>(Clock::now() - t_start).count();
+
+  std::cout << "rigcal simulate: rig " << s.rig.name << ", scene " << result.scene_name << ", "
+            << info.sweep_mode << ", seed " << s.seed << "\n";
+  for (const sim::SimulatedLidar& l : result.lidars) {
+    std::size_t n = 0;
+    for (const Scan& scan : l.scans) n += scan.size();
+    std::cout << "  " << l.name << (l.name == result.base_lidar ? " (base)" : "") << ": "
+              << l.scans.size() << " scans, " << n << " points, noise " << l.range_sigma_m
+              << " m / " << l.angle_sigma_deg << " deg\n";
+  }
+  std::cout << "  " << result.keyframe_stamps_ns.size() << " keyframes, " << result.planes.size()
+            << " scene planes, " << points << " points in " << files << " files\n"
+            << "wrote " << sweep_dir.string() << "/<lidar>/<stamp_ns>.pcd\n"
+            << "wrote " << gt.string() << "\n"
+            << "wrote " << config.string() << " (initial extrinsics: "
+            << (o.init_auto ? std::string("auto") : std::to_string(o.init_error_deg) + " deg / " +
+                                                         std::to_string(o.init_error_m) + " m off the truth")
+            << ")\n"
+            << "time: simulate " << t_sim << " s, total " << t_total << " s\n";
+  return kOk;
+}
+}  // namespace
+
+Command registerSimulate(CLI::App& parent, int argc, char** argv) {
+  auto o = std::make_shared<SimulateOptions>();
+  o->command = canonicalCommand(argc, argv);
+  sim::SimulationSettings& s = o->settings;
+  CLI::App* app = parent.add_subcommand(
+      "simulate",
+      "Simulate a rig sweep: writes <out>/sweep/<lidar>/<stamp_ns>.pcd (fields x y z intensity t\n"
+      "plane_id), <out>/ground_truth.yaml (true extrinsics, poses, keyframes, noise) and\n"
+      "<out>/config.yaml (a calibration config whose initial extrinsics are the truth perturbed\n"
+      "by --init-error-deg / --init-error-m). The same options and --seed write the same bytes.");
+  app->add_option("--rig", o->rig, "rig file (configs/rigs/*.yaml) or built-in rig name (car-roof-4, mid100-avia)")
+      ->required();
+  app->add_option("--out,-o", o->out, "output directory")->required();
+  app->add_option("--scene", o->scene, "scene: room | outdoor | corridor | field")->capture_default_str();
+  app->add_option("--scene-length-m", s.scene.length_m, "room/corridor length; outdoor/field extent scale [m]")
+      ->capture_default_str();
+  app->add_option("--scene-width-m", s.scene.width_m, "room/corridor width [m]")->capture_default_str();
+  app->add_option("--scene-height-m", s.scene.height_m, "room ceiling / corridor wall height [m]")
+      ->capture_default_str();
+  app->add_flag("!--no-clutter", s.scene.clutter, "leave out pillars, furniture, poles and cars");
+  app->add_option("--mode", o->mode, "sweep: stop-and-go | continuous | vehicle-loop")->capture_default_str();
+  app->add_option("--stops", s.sweep.stops, "stop-and-go: number of stops")->capture_default_str();
+  app->add_option("--sweep-angle-deg", s.sweep.sweep_angle_deg, "total turn of the turntable / arc of the loop [deg]")
+      ->capture_default_str();
+  app->add_option("--stop-interval-s", s.sweep.stop_interval_s, "stop-and-go: time between stops [s]")
+      ->capture_default_str();
+  app->add_option("--rate-deg-s", s.sweep.rate_deg_s, "continuous: turntable yaw rate [deg/s]")
+      ->capture_default_str();
+  app->add_option("--axis-offset-m", o->axis_offset,
+                  "turntable axis x y in the base frame at the first stop [m] (default -0.9 0.35)")
+      ->expected(2);
+  app->add_option("--wobble-deg", s.sweep.wobble_deg, "roll/pitch wobble amplitude of the platform [deg]")
+      ->capture_default_str();
+  app->add_option("--loop-radius-m", s.sweep.loop_radius_m, "vehicle-loop: circle radius [m]")->capture_default_str();
+  app->add_option("--loop-speed-m-s", s.sweep.loop_speed_m_s, "vehicle-loop: speed [m/s]")->capture_default_str();
+  app->add_option("--keyframe-every", s.sweep.keyframe_every,
+                  "continuous / vehicle-loop: every n-th base scan is a keyframe")
+      ->capture_default_str();
+  app->add_option("--noise-scale", s.noise.scale, "multiplies every lidar's range and angle noise (0 = none)")
+      ->capture_default_str();
+  app->add_flag("--no-dropout", o->no_dropout, "no random dropout of returns");
+  app->add_option("--seed", s.seed, "random seed: same seed, same bytes")->capture_default_str();
+  app->add_option("--init-error-deg", o->init_error_deg,
+                  "rotation error of the config's initial extrinsics, random axis from the seed [deg]")
+      ->capture_default_str();
+  app->add_option("--init-error-m", o->init_error_m,
+                  "translation error of the config's initial extrinsics, random direction [m]")
+      ->capture_default_str();
+  app->add_flag("--init-auto", o->init_auto, "write `initial_extrinsic: auto` instead of a perturbed truth");
+  app->add_option("--threads", o->threads, "threads (the output does not depend on it)")->capture_default_str();
+  app->add_flag("--force", o->force, "replace an existing <out>/sweep");
+  return Command{app, [o]() { return run(*o); }};
+}
+
+}  // namespace rigcal::app
