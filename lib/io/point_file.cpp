@@ -159,11 +159,14 @@ PointFileResult finalize(const RawCloud& raw, const ReadOptions& o, const std::s
       absolute = median(abs_t) > 1e6;
     }
     if (absolute && !finite.empty()) {
-      if (o.stamp_ns == 0) {
-        const double t_min = *std::min_element(finite.begin(), finite.end());
-        scan.stamp_ns = static_cast<std::int64_t>(std::floor(t_min * 1e9));
+      if (o.stamp_ns == 0) {  // the stamp becomes the earliest point; times relative to it are >= 0
+        t_base_s = *std::min_element(finite.begin(), finite.end());
+        scan.stamp_ns = std::llround(t_base_s * 1e9);
+      } else {  // whole seconds first: t - s is exact in double, then the sub-second part
+        const std::int64_t whole = o.stamp_ns / 1'000'000'000;
+        const double frac_s = static_cast<double>(o.stamp_ns % 1'000'000'000) * 1e-9;
+        for (double& t : t_s) t = (t - static_cast<double>(whole)) - frac_s;
       }
-      t_base_s = static_cast<double>(scan.stamp_ns) * 1e-9;
     }
   }
 
