@@ -122,9 +122,10 @@ void buildRoom(Scene& scene, const SceneSettings& s) {
     scene.addBox(Vec3(f.x * sx, f.y * sy, 0.0), Vec3(f.sx, f.sy, f.sz), f.yaw_deg * kDeg, false,
                  true, 0.5);
   }
-  // A panel leaning against the -x wall at 60 degrees: a normal that is neither level nor vertical.
+  // A 2.4 m panel leaning against the -x wall at 60 degrees (foot 1.3 m from the wall, top 0.1 m
+  // from it): a normal that is neither level nor vertical.
   const Vec3 up_slope(-std::cos(60.0 * kDeg), 0.0, std::sin(60.0 * kDeg));
-  scene.addFace(Vec3(-hx + 0.6, 1.5 * sy, 0.0) + 1.2 * up_slope, kY, up_slope, 1.0, 1.2, 0.9);
+  scene.addFace(Vec3(-hx + 1.3, 1.5 * sy, 0.0) + 1.2 * up_slope, kY, up_slope, 1.0, 1.2, 0.9);
 }
 
 // Ground, building facades at several angles, poles and parked cars.
