@@ -270,3 +270,40 @@ TEST(VoxelAssoc, InvalidInputIsAStatus) {
   bad.min_points = 1;
   EXPECT_FALSE(associateVoxels(sweep.input(), bad).ok());
 }
+
+TEST(VoxelAssoc, TrimmingKeepsANeighbouringSliverOut) {
+  // A floor and a low 30 cm wall standing on it inside a root voxel: the 1 m voxel passes the
+  // plane test with the wall as a sliver; trimming at 3 RMS thicknesses must remove most of it.
+  const std::vector<Rect> rects = {Rect{Vec3(0.2, 0.1, -1.3), Vec3::UnitX(), Vec3::UnitY(), 3.0, 3.0, 0},
+                                   Rect{Vec3(2.45, 0.1, -1.15), Vec3::UnitY(), Vec3::UnitZ(), 3.0, 0.15, 1}};
+  const std::vector<int> counts = {20000, 300};
+  auto sweep = sampleSweep({rects[0]}, 2, 1, counts[0], 0.005, 12);
+  const auto wall = sampleSweep({rects[1]}, 2, 1, counts[1], 0.005, 13);
+  for (std::size_t i = 0; i < sweep.scans.size(); ++i) {  // merge the wall's points into each scan
+    Scan& s = sweep.scans[i];
+    const Scan& w = wall.scans[i];
+    const Eigen::Index n = s.points.cols();
+    s.points.conservativeResize(3, n + w.points.cols());
+    s.points.rightCols(w.points.cols()) = w.points;
+    s.label.insert(s.label.end(), w.label.begin(), w.label.end());
+  }
+  VoxelSettings s = unitSettings();
+  s.outlier_sigma = 0.0;
+  const AssociationResult raw = associateVoxels(sweep.input(), s);
+  s.outlier_sigma = 3.0;
+  const AssociationResult trimmed = associateVoxels(sweep.input(), s);
+  const auto wall_in = [](const AssociationResult& r) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < r.features.size(); ++i)
+      if (r.features[i].label == 0)
+        for (const LabelCount& c : r.labels[i]) n += c.label == 1 ? c.count : 0;
+    return n;
+  };
+  ASSERT_GT(wall_in(raw), 100u);  // the sliver is there without trimming
+  EXPECT_LT(wall_in(trimmed), wall_in(raw) / 4);
+  EXPECT_GT(trimmed.stats.rejected_voxels[static_cast<int>(VoxelRejection::kOutliers)], 0u);
+  EXPECT_GT(associationPurity(trimmed.labels), associationPurity(raw.labels));
+  std::size_t rejected = 0;
+  for (std::size_t n : trimmed.stats.rejected_points) rejected += n;
+  EXPECT_EQ(trimmed.stats.points_used + rejected, trimmed.stats.num_points);
+}

@@ -10,6 +10,7 @@ const char* toString(VoxelRejection r) {
     case VoxelRejection::kTooFewScans: return "too_few_scans";
     case VoxelRejection::kNotPlanar: return "not_planar";
     case VoxelRejection::kLineLike: return "line_like";
+    case VoxelRejection::kOutliers: return "outliers";
   }
   return "unknown";
 }

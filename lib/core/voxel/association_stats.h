@@ -16,8 +16,9 @@ enum class VoxelRejection : int {
   kTooFewScans = 1,   ///< observed by fewer than min_scans (keyframe, lidar) scans
   kNotPlanar = 2,     ///< lambda_3 / lambda_2 above the plane threshold at max_depth
   kLineLike = 3,      ///< lambda_2 / lambda_1 below the line floor at max_depth (edges off)
+  kOutliers = 4,      ///< points trimmed off an accepted plane (voxels: planes that lost points)
 };
-inline constexpr int kNumVoxelRejections = 4;
+inline constexpr int kNumVoxelRejections = 5;
 const char* toString(VoxelRejection r);
 
 struct AssociationStats {

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/voxel/cluster_builder.h"
 
@@ -28,7 +29,7 @@ class Cutter {
   void cut(std::size_t begin, std::size_t end, const Vec3& center, double half, int depth) {
     const std::size_t n = end - begin;
     if (n < static_cast<std::size_t>(s_.min_points)) return reject(VoxelRejection::kTooFewPoints, n);
-    if (countScans(begin, end) < s_.min_scans) return reject(VoxelRejection::kTooFewScans, n);
+    if (countScans(scratch_.refs, begin, end) < s_.min_scans) return reject(VoxelRejection::kTooFewScans, n);
 
     // World scatter of the voxel's points about its centre (|q| <= L keeps the digits), eq. 16.
     Mat3 P = Mat3::Zero();
@@ -43,7 +44,14 @@ class Cutter {
     const Vec3 m = v / N;
     const VoxelShape shape = classifyScatter(P / N - m * m.transpose(), s_.plane_threshold, s_.line_floor);
 
-    if (shape == VoxelShape::kPlane) return emit(begin, end, FeatureKind::kPlane);
+    if (shape == VoxelShape::kPlane) {
+      std::size_t kept = n;
+      if (s_.outlier_sigma <= 0.0 || trimPlane(begin, end, center, P, v, &kept)) {
+        if (kept < n) reject(VoxelRejection::kOutliers, n - kept);
+        return emit(begin, begin + kept, FeatureKind::kPlane);
+      }
+      // What remains after trimming is no plane (or too small): treat the voxel as not planar.
+    }
     if (shape == VoxelShape::kLine && s_.edge_features) return emit(begin, end, FeatureKind::kEdge);
     if (depth >= s_.max_depth)
       return reject(shape == VoxelShape::kLine ? VoxelRejection::kLineLike : VoxelRejection::kNotPlanar, n);
@@ -65,13 +73,51 @@ class Cutter {
   }
 
  private:
+  // Drops the points farther than outlier_sigma RMS thicknesses from the voxel's plane and refits,
+  // until nothing changes (outlier_iterations at most). On success the kept refs are moved (stably) to the front of [begin, end) and
+  // *kept is their count; on failure (the rest is too small or not a plane) nothing is reordered.
+  bool trimPlane(std::size_t begin, std::size_t end, const Vec3& center, Mat3 P, Vec3 v, std::size_t* kept) {
+    std::fill(scratch_.keep.begin() + begin, scratch_.keep.begin() + end, 1);
+    std::size_t n = end - begin;
+    for (int iteration = 0; iteration < s_.outlier_iterations; ++iteration) {
+      const Vec3 m = v / static_cast<double>(n);
+      const Eigen::SelfAdjointEigenSolver<Mat3> es(P / static_cast<double>(n) - m * m.transpose());
+      const Vec3 normal = es.eigenvectors().col(0);
+      const double limit = s_.outlier_sigma * std::sqrt(std::max(es.eigenvalues()(0), 0.0));
+      std::size_t dropped = 0;
+      for (std::size_t i = begin; i < end; ++i) {
+        if (!scratch_.keep[i]) continue;
+        const Vec3 q = worldPoint(scratch_.refs[i]) - center;
+        if (std::abs(normal.dot(q - m)) <= limit) continue;
+        scratch_.keep[i] = 0;
+        P.noalias() -= q * q.transpose();
+        v -= q;
+        ++dropped;
+      }
+      n -= dropped;
+      if (dropped == 0 || n < static_cast<std::size_t>(s_.min_points)) break;
+    }
+    if (n < static_cast<std::size_t>(s_.min_points)) return false;
+    const Vec3 m = v / static_cast<double>(n);
+    if (classifyScatter(P / static_cast<double>(n) - m * m.transpose(), s_.plane_threshold, s_.line_floor) !=
+        VoxelShape::kPlane)
+      return false;
+    std::size_t out = begin;
+    for (std::size_t i = begin; i < end; ++i)
+      if (scratch_.keep[i]) scratch_.tmp[out++] = scratch_.refs[i];
+    if (countScans(scratch_.tmp, begin, out) < s_.min_scans) return false;
+    std::copy(scratch_.tmp.begin() + begin, scratch_.tmp.begin() + out, scratch_.refs.begin() + begin);
+    *kept = n;
+    return true;
+  }
+
   Vec3 lidarPoint(const PointRef& r) const { return ctx_.scans[r.scan]->points.col(r.point).cast<double>(); }
   Vec3 worldPoint(const PointRef& r) const { return ctx_.R_W_L[r.scan] * lidarPoint(r) + ctx_.t_W_L[r.scan]; }
 
-  int countScans(std::size_t begin, std::size_t end) const {
+  static int countScans(const std::vector<PointRef>& refs, std::size_t begin, std::size_t end) {
     int count = 0;
     for (std::size_t i = begin; i < end; ++i)
-      if (i == begin || scratch_.refs[i].scan != scratch_.refs[i - 1].scan) ++count;
+      if (i == begin || refs[i].scan != refs[i - 1].scan) ++count;
     return count;
   }
 
@@ -135,6 +181,7 @@ void cutRootVoxel(const VoxelCutContext& ctx, const VoxelGrid::Root& root, doubl
   scratch->refs.assign(root.refs.begin(), root.refs.end());
   scratch->tmp.resize(root.refs.size());
   scratch->octant.resize(root.refs.size());
+  scratch->keep.resize(root.refs.size());
   const double half = 0.5 * root_size_m;
   const Vec3 center = Vec3(root.key.x, root.key.y, root.key.z) * root_size_m + Vec3::Constant(half);
   Cutter(ctx, scratch, out).cut(0, root.refs.size(), center, half, 0);

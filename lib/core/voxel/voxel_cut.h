@@ -45,6 +45,7 @@ struct VoxelCutOutput {
 struct VoxelCutScratch {
   std::vector<PointRef> refs, tmp;
   std::vector<unsigned char> octant;
+  std::vector<unsigned char> keep;
 };
 
 /// Cuts one root voxel and appends its features (in depth-first child order) to *out.

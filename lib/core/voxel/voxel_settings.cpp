@@ -33,6 +33,9 @@ bool VoxelSettings::isValid(std::string* why) const {
     return fail(why, "plane_threshold (lambda_3 / lambda_2) must be in (0, 1]");
   if (!(line_floor >= 0.0 && line_floor < 1.0))
     return fail(why, "line_floor (lambda_2 / lambda_1) must be in [0, 1)");
+  if (!(outlier_sigma == 0.0 || outlier_sigma >= 1.0))
+    return fail(why, "outlier_sigma must be 0 (off) or at least 1");
+  if (outlier_iterations < 1) return fail(why, "outlier_iterations must be at least 1");
   if (min_points < 3) return fail(why, "min_points must be at least 3");
   if (min_scans < 1) return fail(why, "min_scans must be at least 1");
   if (num_threads < 1) return fail(why, "num_threads must be at least 1");

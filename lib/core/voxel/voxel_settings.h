@@ -26,6 +26,11 @@ struct VoxelSettings {
   int max_depth = 3;               ///< l_max: a root voxel is split at most this many times [-]
   double plane_threshold = 0.04;   ///< plane when lambda_3 / lambda_2 < this [-] (BALM2 gamma = 1/25)
   double line_floor = 0.01;        ///< not a plane but a line when lambda_2 / lambda_1 < this [-]
+  /// After a voxel passes the plane test, points farther from its plane than this many RMS
+  /// thicknesses sqrt(lambda_3) are dropped and the plane refitted until nothing changes, which
+  /// keeps the sliver of a neighbouring face out of a corner voxel [-]; 0 disables.
+  double outlier_sigma = 3.0;
+  int outlier_iterations = 8;  ///< most refits of the trimming [-]
   int min_points = 20;             ///< n_min: fewest points for a feature test [-]
   int min_scans = 2;               ///< fewest distinct (keyframe, lidar) scans observing a feature [-]
   bool edge_features = false;      ///< also emit line-like voxels as edge features (off: BALM2 VII-A)
