@@ -41,8 +41,31 @@ Eigen::MatrixXd FeatureDerivatives::denseHessian() const {
   return H.topLeftCorner(n, n);
 }
 
+namespace {
+
+// Maps derivatives in the shifted frame W' = W - o back to perturbations in W (see cost.h).
+void unshift(const Vec3& o, FeatureDerivatives* d, bool with_hessian) {
+  const Eigen::Index V = d->J.size() / 6;
+  const Mat3 ox = hat(o);
+  for (Eigen::Index v = 0; v < V; ++v) {
+    const Vec3 g_t = d->J.segment<3>(6 * v + 3);
+    d->J.segment<3>(6 * v) += ox * g_t;  // L^T J'
+    if (!with_hessian) continue;
+    auto Uv = d->U.middleRows(6 * v, 6);
+    Uv.topRows<3>() += ox * Uv.bottomRows<3>();
+    Mat6& D = d->D[v];
+    // L^T D L with L^T = [[I, [o]x], [0, I]], L = [[I, 0], [-[o]x, I]].
+    D.topRows<3>() += ox * D.bottomRows<3>();
+    D.leftCols<3>() -= D.rightCols<3>() * ox;
+    // d^2/dphi^2 of g_t^T (1/2)[phi]x^2 o.
+    D.topLeftCorner<3, 3>() += 0.5 * (o * g_t.transpose() + g_t * o.transpose()) - g_t.dot(o) * Mat3::Identity();
+  }
+}
+
+}  // namespace
+
 FeatureDerivatives featureDerivatives(FeatureKind kind, const std::vector<PointCluster>& world,
-                                      bool with_hessian) {
+                                      bool with_hessian, const Vec3& origin) {
   // Derivation (equivalent to Theorem 4, written out per pose): a left perturbation (phi, dt) of
   // pose v moves its world points p -> Exp(phi) p + dt, so
   //   dP_v/dphi_a = [e_a]x P_v - P_v [e_a]x,  dP_v/dt_a = e_a v_v^T + v_v e_a^T,
@@ -103,7 +126,10 @@ FeatureDerivatives featureDerivatives(FeatureKind kind, const std::vector<PointC
     }
   }
 
-  if (!with_hessian) return out;
+  if (!with_hessian) {
+    if (!origin.isZero()) unshift(origin, &out, false);
+    return out;
+  }
   for (std::size_t c = 0; c < gap_pairs.size(); ++c) {
     const int l = gap_pairs[c][0], k = gap_pairs[c][1];
     const Vec3 ul = eig.u.col(l), uk = eig.u.col(k);
@@ -120,6 +146,7 @@ FeatureDerivatives featureDerivatives(FeatureKind kind, const std::vector<PointC
           (W.v.dot(ul) * uk + W.v.dot(uk) * ul) / N - (vul * W.N * uk + vuk * W.N * ul) / (N * N);
     }
   }
+  if (!origin.isZero()) unshift(origin, &out, true);
   return out;
 }
 

@@ -38,7 +38,12 @@ double featureCost(FeatureKind kind, const PointCluster& merged_world);
 
 /// Cost, J and (when with_hessian) H of a feature from its world clusters (all non-empty; empty
 /// clusters contribute nothing, eq. 40, and the caller leaves them out).
+///
+/// The clusters may be given in a frame W' = W - origin (a translation of the world to a point near
+/// the feature): raw moments near the feature keep ~log10(|p_W|^2 / extent^2) more digits. J and H
+/// are still returned for left perturbations in W: with d'_t = d_t + Exp(d_r) origin - origin,
+/// J = L^T J', H = L^T H' L + the second-order term of Exp(d_r) origin, L = [[I, 0], [-[o]x, I]].
 FeatureDerivatives featureDerivatives(FeatureKind kind, const std::vector<PointCluster>& world,
-                                      bool with_hessian = true);
+                                      bool with_hessian = true, const Vec3& origin = Vec3::Zero());
 
 }  // namespace rigcal

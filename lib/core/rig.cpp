@@ -44,18 +44,28 @@ RigProblem::RigProblem(const Features& features, int num_keyframes, int num_lida
 }
 
 std::vector<PointCluster> RigProblem::worldClusters(const RigState& state, int i,
-                                                    std::vector<int>* obs_index) const {
+                                                    std::vector<int>* obs_index,
+                                                    Vec3* origin_out) const {
   std::vector<PointCluster> world;
   const auto& obs = features_[i].observations;
   world.reserve(obs.size());
   if (obs_index) obs_index->clear();
+  bool have_origin = false;
+  Vec3 origin = Vec3::Zero();
   for (std::size_t o = 0; o < obs.size(); ++o) {
     const auto& c = obs[o];
     if (!settings_.use_lidar[c.lidar] || c.cluster.empty()) continue;
-    // Theorem 1 with the virtual pose G(j,k) = T_W_B(j) T_B_Lk (eq. 54).
-    world.push_back(c.cluster.transformed(state.T_W_B[c.keyframe] * state.T_B_L[c.lidar]));
+    // Theorem 1 with the virtual pose G(j,k) = T_W_B(j) T_B_Lk (eq. 54), moved to W - origin.
+    SE3 G = state.T_W_B[c.keyframe] * state.T_B_L[c.lidar];
+    if (!have_origin) {
+      origin = G * c.cluster.mean();
+      have_origin = true;
+    }
+    G.translation() -= origin;
+    world.push_back(c.cluster.transformed(G));
     if (obs_index) obs_index->push_back(static_cast<int>(o));
   }
+  if (origin_out) *origin_out = origin;
   return world;
 }
 
@@ -72,8 +82,8 @@ double RigProblem::featureSigma(const Feature& f) const {
 
 double RigProblem::cost(const RigState& state) const {
   const int n = static_cast<int>(features_.size());
-  std::vector<double> part(settings_.num_threads, 0.0);
-  parallelRanges(n, settings_.num_threads, [&](int p, int b, int e) {
+  std::vector<double> part(kReductionParts, 0.0);
+  parallelRanges(n, kReductionParts, settings_.num_threads, [&](int p, int b, int e) {
     double sum = 0.0;
     for (int i = b; i < e; ++i) {
       const auto world = worldClusters(state, i);
@@ -117,8 +127,10 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
                            Eigen::MatrixXd* H) const {
   const int n = numParameters();
   const int nf = static_cast<int>(features_.size());
-  std::vector<Partial> parts(settings_.num_threads);
-  parallelRanges(nf, settings_.num_threads, [&](int p, int b, int e) {
+  // Fewer parts for small problems: each part holds a dense n x n Hessian.
+  const int num_parts = std::max(1, std::min(kReductionParts, nf / 8));
+  std::vector<Partial> parts(num_parts);
+  parallelRanges(nf, num_parts, settings_.num_threads, [&](int p, int b, int e) {
     Partial& out = parts[p];
     out.J = Eigen::VectorXd::Zero(n);
     out.H = Eigen::MatrixXd::Zero(n, n);
@@ -126,10 +138,11 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
     std::vector<int> blocks;
     std::vector<int> obs_index;
     for (int i = b; i < e; ++i) {
-      const auto world = worldClusters(state, i, &obs_index);
+      Vec3 origin;
+      const auto world = worldClusters(state, i, &obs_index, &origin);
       if (world.size() < 2) continue;
       const Feature& f = features_[i];
-      const FeatureDerivatives d = featureDerivatives(f.kind, world, true);
+      const FeatureDerivatives d = featureDerivatives(f.kind, world, true, origin);
       const double w = weights_[i];
       out.cost += w * d.cost;
 
@@ -203,7 +216,7 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
   *cost = 0.0;
   *J = Eigen::VectorXd::Zero(n);
   *H = Eigen::MatrixXd::Zero(n, n);
-  for (const auto& p : parts) {  // fixed order: deterministic for a fixed thread count
+  for (const auto& p : parts) {  // fixed order: identical for every thread count
     *cost += p.cost;
     if (p.J.size() == n) {
       *J += p.J;

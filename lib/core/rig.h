@@ -83,9 +83,11 @@ class RigProblem {
   /// Per-lidar residual statistics at the state (unweighted).
   ResidualStats residuals(const RigState& state) const;
 
-  /// The features' clusters in W at the state (the used observations only), for one feature.
+  /// One feature's used clusters at the state, in W' = W - origin with the origin at the
+  /// feature (so raw moments stay small; see featureDerivatives). obs_index: which observations.
   std::vector<PointCluster> worldClusters(const RigState& state, int feature,
-                                          std::vector<int>* obs_index = nullptr) const;
+                                          std::vector<int>* obs_index = nullptr,
+                                          Vec3* origin = nullptr) const;
 
   const Features& features() const { return features_; }
 

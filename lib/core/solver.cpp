@@ -1,6 +1,7 @@
 #include "core/solver.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <chrono>
@@ -52,6 +53,15 @@ bool stepBelowTolerance(const Eigen::VectorXd& dx, const LmSettings& s) {
     if (dx.segment<3>(b + 3).norm() >= s.step_tolerance_m) return false;
   }
   return true;
+}
+
+// Smallest u with H + u D positive definite (times a margin), for n up to a few hundred.
+double minimalDampingForPd(const Eigen::MatrixXd& H, const Eigen::VectorXd& D) {
+  if (H.rows() > 800) return 0.0;
+  const Eigen::VectorXd s = D.cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd S = s.asDiagonal() * H * s.asDiagonal();
+  const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  return lmin < 0.0 ? -4.0 * lmin : 0.0;
 }
 
 }  // namespace
@@ -146,8 +156,15 @@ LmResult solveLm(LmObjective& objective, const LmSettings& settings) {
         result.status = LmStatus::kConvergedStep;
         break;
       }
-      u *= nu;
-      nu *= 2.0;
+      if (pd) {
+        u *= nu;  // a step that did not lower the cost: Nielsen's increase
+        nu *= 2.0;
+      } else {
+        // Indefinite system: jump to the damping that makes it positive definite, from the
+        // smallest eigenvalue of D^-1/2 H D^-1/2 (cheap next to the linearisation for the
+        // sizes solved densely), instead of doubling towards it one solve at a time.
+        u = std::max(10.0 * u, minimalDampingForPd(H, Dvec));
+      }
       if (u > settings.max_damping) {
         result.status = LmStatus::kDampingExhausted;
         result.message = "no cost-reducing step up to damping " + std::to_string(settings.max_damping);

@@ -30,12 +30,12 @@ enum class DampingKind {
 struct LmSettings {
   int max_iterations = 30;              ///< solves, accepted or not
   double initial_damping = 0.01;        ///< u at start (Algorithm 1 line 1)
-  DampingKind damping = DampingKind::kIdentity;
+  DampingKind damping = DampingKind::kDiagonal;
   double diagonal_floor = 1e-6;         ///< floor of |diag(H)| for kDiagonal
   double max_damping = 1e16;            ///< beyond this the solve stops (no descent found)
   double step_tolerance_rad = 1e-6;     ///< stop when every block's rotation step is below [rad]
   double step_tolerance_m = 1e-6;       ///< ... and every block's translation step is below [m]
-  double relative_cost_tolerance = 1e-10;  ///< stop when |dc| / c is below after an accepted step
+  double relative_cost_tolerance = 1e-8;   ///< stop when |dc| / c is below after an accepted step
 
   bool isValid(std::string* why) const;
 };

@@ -166,3 +166,18 @@ TEST(PointCluster, ReferenceAccumulationKeepsScatterFarFromOrigin) {
   const Mat3 A_ref = centred * centred.transpose() / 1000.0;
   EXPECT_LT((A - A_ref).norm(), 1e-3 * A_ref.norm());
 }
+
+TEST(FeatureCostFiniteDiff, ShiftedOriginGivesWorldDerivatives) {
+  // Derivatives computed in W - o and mapped back equal those computed in W.
+  std::mt19937 rng(18);
+  for (FeatureKind kind : {FeatureKind::kPlane, FeatureKind::kEdge}) {
+    const RandomFeature f = makeFeature(rng, kind, 4, 0.03, 15.0);
+    const Vec3 o(12.0, -7.0, 3.0);
+    std::vector<PointCluster> shifted;
+    for (const auto& w : f.world) shifted.push_back(w.transformed(makeSE3(Mat3::Identity(), -o)));
+    const FeatureDerivatives a = featureDerivatives(kind, f.world);
+    const FeatureDerivatives b = featureDerivatives(kind, shifted, true, o);
+    EXPECT_LT(test::relativeError(b.J, a.J), 1e-8);
+    EXPECT_LT(test::relativeError(b.denseHessian(), a.denseHessian()), 1e-8);
+  }
+}
