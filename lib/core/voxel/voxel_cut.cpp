@@ -23,8 +23,8 @@ namespace {
 
 class Cutter {
  public:
-  Cutter(const VoxelCutContext& ctx, VoxelCutScratch* scratch, VoxelCutOutput* out)
-      : ctx_(ctx), s_(*ctx.settings), scratch_(*scratch), out_(*out) {}
+  Cutter(const VoxelCutContext& ctx, const Vec3& root_center, VoxelCutScratch* scratch, VoxelCutOutput* out)
+      : ctx_(ctx), s_(*ctx.settings), root_center_(root_center), scratch_(*scratch), out_(*out) {}
 
   void cut(std::size_t begin, std::size_t end, const Vec3& center, double half, int depth) {
     const std::size_t n = end - begin;
@@ -32,10 +32,11 @@ class Cutter {
     if (countScans(scratch_.refs, begin, end) < s_.min_scans) return reject(VoxelRejection::kTooFewScans, n);
 
     // World scatter of the voxel's points about its centre (|q| <= L keeps the digits), eq. 16.
+    const Vec3 shift = center - root_center_;
     Mat3 P = Mat3::Zero();
     Vec3 v = Vec3::Zero();
     for (std::size_t i = begin; i < end; ++i) {
-      const Vec3 q = worldPoint(scratch_.refs[i]) - center;
+      const Vec3 q = scratch_.world[i] - shift;
       P.noalias() += q * q.transpose();
       v += q;
       scratch_.octant[i] = static_cast<unsigned char>((q.x() >= 0.0) | ((q.y() >= 0.0) << 1) | ((q.z() >= 0.0) << 2));
@@ -63,8 +64,13 @@ class Cutter {
     for (int c = 0; c < 8; ++c) start[c + 1] += start[c];
     std::array<std::size_t, 8> fill{};
     for (int c = 0; c < 8; ++c) fill[c] = begin + start[c];
-    for (std::size_t i = begin; i < end; ++i) scratch_.tmp[fill[scratch_.octant[i]]++] = scratch_.refs[i];
+    for (std::size_t i = begin; i < end; ++i) {
+      const std::size_t to = fill[scratch_.octant[i]]++;
+      scratch_.tmp[to] = scratch_.refs[i];
+      scratch_.tmp_world[to] = scratch_.world[i];
+    }
     std::copy(scratch_.tmp.begin() + begin, scratch_.tmp.begin() + end, scratch_.refs.begin() + begin);
+    std::copy(scratch_.tmp_world.begin() + begin, scratch_.tmp_world.begin() + end, scratch_.world.begin() + begin);
     const double h = 0.5 * half;
     for (int c = 0; c < 8; ++c) {
       const Vec3 child = center + Vec3((c & 1) ? h : -h, (c & 2) ? h : -h, (c & 4) ? h : -h);
@@ -78,6 +84,7 @@ class Cutter {
   // *kept is their count; on failure (the rest is too small or not a plane) nothing is reordered.
   bool trimPlane(std::size_t begin, std::size_t end, const Vec3& center, Mat3 P, Vec3 v, std::size_t* kept) {
     std::fill(scratch_.keep.begin() + begin, scratch_.keep.begin() + end, 1);
+    const Vec3 shift = center - root_center_;
     std::size_t n = end - begin;
     for (int iteration = 0; iteration < s_.outlier_iterations; ++iteration) {
       const Vec3 m = v / static_cast<double>(n);
@@ -87,7 +94,7 @@ class Cutter {
       std::size_t dropped = 0;
       for (std::size_t i = begin; i < end; ++i) {
         if (!scratch_.keep[i]) continue;
-        const Vec3 q = worldPoint(scratch_.refs[i]) - center;
+        const Vec3 q = scratch_.world[i] - shift;
         if (std::abs(normal.dot(q - m)) <= limit) continue;
         scratch_.keep[i] = 0;
         P.noalias() -= q * q.transpose();
@@ -112,7 +119,6 @@ class Cutter {
   }
 
   Vec3 lidarPoint(const PointRef& r) const { return ctx_.scans[r.scan]->points.col(r.point).cast<double>(); }
-  Vec3 worldPoint(const PointRef& r) const { return ctx_.R_W_L[r.scan] * lidarPoint(r) + ctx_.t_W_L[r.scan]; }
 
   static int countScans(const std::vector<PointRef>& refs, std::size_t begin, std::size_t end) {
     int count = 0;
@@ -169,6 +175,7 @@ class Cutter {
 
   const VoxelCutContext& ctx_;
   const VoxelSettings& s_;
+  const Vec3 root_center_;
   VoxelCutScratch& scratch_;
   VoxelCutOutput& out_;
 };
@@ -178,13 +185,22 @@ class Cutter {
 void cutRootVoxel(const VoxelCutContext& ctx, const VoxelGrid::Root& root, double root_size_m,
                   VoxelCutScratch* scratch, VoxelCutOutput* out) {
   // The cut reorders refs, so it works on a transient copy of the root's (8-byte) references.
-  scratch->refs.assign(root.refs.begin(), root.refs.end());
-  scratch->tmp.resize(root.refs.size());
-  scratch->octant.resize(root.refs.size());
-  scratch->keep.resize(root.refs.size());
+  // World coordinates (about the root centre) are computed once per point and moved with the
+  // refs through the split, so no depth transforms a point again.
+  const std::size_t n = root.refs.size();
   const double half = 0.5 * root_size_m;
   const Vec3 center = Vec3(root.key.x, root.key.y, root.key.z) * root_size_m + Vec3::Constant(half);
-  Cutter(ctx, scratch, out).cut(0, root.refs.size(), center, half, 0);
+  scratch->refs.assign(root.refs.begin(), root.refs.end());
+  scratch->tmp.resize(n);
+  scratch->octant.resize(n);
+  scratch->keep.resize(n);
+  scratch->world.resize(n);
+  scratch->tmp_world.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const PointRef& r = root.refs[i];
+    scratch->world[i] = ctx.R_W_L[r.scan] * ctx.scans[r.scan]->points.col(r.point).cast<double>() + (ctx.t_W_L[r.scan] - center);
+  }
+  Cutter(ctx, center, scratch, out).cut(0, n, center, half, 0);
 }
 
 }  // namespace rigcal

@@ -46,6 +46,7 @@ struct VoxelCutScratch {
   std::vector<PointRef> refs, tmp;
   std::vector<unsigned char> octant;
   std::vector<unsigned char> keep;
+  std::vector<Vec3> world, tmp_world;  ///< transient p_W - root centre per ref [m]
 };
 
 /// Cuts one root voxel and appends its features (in depth-first child order) to *out.
