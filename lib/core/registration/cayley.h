@@ -36,8 +36,8 @@ struct CayleySettings {
   /// The linear solution (eq. 15) minimises the algebraic error of eq. 10, not eq. 3; re-solving
   /// on the rotated source R r converges to the exact least-squares optimum (the fixed point
   /// g = 0 is the Procrustes optimality condition: sum w R r~ b~^T symmetric). 0 = the paper's
-  /// one-shot solution [iterations].
-  int max_refinements = 4;
+  /// one-shot solution. Convergence is fast (2-5 steps to 1e-16, also from half-turns) [iterations].
+  int max_refinements = 10;
   /// Stop refining once ||g||_inf of a step is below this [-] (g ~ tan(angle/2)).
   double refinement_tolerance = 1e-15;
   /// Eigenvalues of H below this times its largest are treated as zero (pseudo-inverse) [-].
