@@ -31,6 +31,9 @@ struct Observability {
   bool weakest_is_rotation = false;       ///< whether the direction is mostly rotation
   bool ok = true;                         ///< every 1-sigma within the configured limits
   std::string description;                ///< in words, e.g. "translation along z is constrained to +-8 mm"
+  /// Axes whose 1-sigma exceeds the limits, e.g. {"translation x", "yaw"}: what the capture could
+  /// not observe.
+  std::vector<std::string> weak_axes;
 };
 
 struct LidarResult {

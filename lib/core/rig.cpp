@@ -124,7 +124,7 @@ struct Partial {
 }  // namespace
 
 void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd* J,
-                           Eigen::MatrixXd* H) const {
+                           Eigen::MatrixXd* H, bool information_scaling) const {
   const int n = numParameters();
   const int nf = static_cast<int>(features_.size());
   // Fewer parts for small problems: each part holds a dense n x n Hessian.
@@ -143,8 +143,12 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
       if (world.size() < 2) continue;
       const Feature& f = features_[i];
       const FeatureDerivatives d = featureDerivatives(f.kind, world, true, origin);
-      const double w = weights_[i];
+      double w = weights_[i];
       out.cost += w * d.cost;
+      if (information_scaling) {
+        const double sigma = featureSigma(f);
+        w /= 2.0 * sigma * sigma;
+      }
 
       blocks.clear();
       for (int o : obs_index) {

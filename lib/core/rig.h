@@ -70,8 +70,11 @@ class RigProblem {
   /// Weighted total cost sum_i w_i N_i lambda(A_i) [m^2].
   double cost(const RigState& state) const;
 
-  /// Cost, exact gradient and Hessian of the weighted cost over the free blocks.
-  void linearize(const RigState& state, double* cost, Eigen::VectorXd* J, Eigen::MatrixXd* H) const;
+  /// Cost, exact gradient and Hessian of the weighted cost over the free blocks. With
+  /// information_scaling each feature's terms are also divided by 2 sigma_i^2 (its noise sigma),
+  /// which turns H into the Laplace information of the free blocks.
+  void linearize(const RigState& state, double* cost, Eigen::VectorXd* J, Eigen::MatrixXd* H,
+                 bool information_scaling = false) const;
 
   /// state [+] dx on every free block.
   RigState plus(const RigState& state, const Eigen::VectorXd& dx) const;

@@ -11,7 +11,14 @@
 
 namespace rigcal::test {
 
+enum class SyntheticScene {
+  kRandomPlanes,  ///< planes of random orientation around the rig
+  kField,         ///< patches of one ground plane z = -1.5 m only
+  kCorridor,      ///< walls y = +-2 m and floor z = -1.5 m, patches along x only
+};
+
 struct SyntheticRigSpec {
+  SyntheticScene scene = SyntheticScene::kRandomPlanes;
   int keyframes = 20;
   int lidars = 4;
   int planes = 150;
@@ -72,8 +79,17 @@ inline SyntheticRig makeSyntheticRig(const SyntheticRigSpec& spec,
   for (int i = 0; i < spec.planes; ++i) {
     const Vec3 dir = Vec3(n01(rng), n01(rng), 0.5 * n01(rng)).normalized();
     const double range = spec.min_range_m + (spec.max_range_m - spec.min_range_m) * u01(rng);
-    const Vec3 centre = range * dir;
+    Vec3 centre = range * dir;
     Vec3 normal = Vec3(n01(rng), n01(rng), n01(rng)).normalized();
+    if (spec.scene == SyntheticScene::kField) {
+      centre = Vec3(centre.x(), centre.y(), -1.5);
+      normal = Vec3::UnitZ();
+    } else if (spec.scene == SyntheticScene::kCorridor) {
+      const int which = i % 3;
+      const double x = (2.0 * u01(rng) - 1.0) * spec.max_range_m;
+      centre = which == 0 ? Vec3(x, 2.0, 0.0) : which == 1 ? Vec3(x, -2.0, 0.0) : Vec3(x, 0.0, -1.5);
+      normal = which == 2 ? Vec3::UnitZ() : Vec3::UnitY();
+    }
     const Vec3 e1 = normal.unitOrthogonal(), e2 = normal.cross(e1);
     rig.plane_normals.push_back(normal);
     rig.plane_offsets.push_back(-normal.dot(centre));
@@ -87,13 +103,13 @@ inline SyntheticRig makeSyntheticRig(const SyntheticRigSpec& spec,
         ClusterObservation obs;
         obs.keyframe = j;
         obs.lidar = k;
-        PointNoiseModel model{spec.noise_m, 0.0};
-        if (noise_models) model = (*noise_models)[k];
         for (int p = 0; p < spec.points_per_cluster; ++p) {
           const Vec3 p_W = centre + spec.patch_half_size_m * ((2.0 * u01(rng) - 1.0) * e1 +
                                                               (2.0 * u01(rng) - 1.0) * e2);
           Vec3 p_L = G_inv * p_W;
-          const Mat3 Sigma = model.covariance(p_L);
+          // Isotropic noise of sigma noise_m, or the lidar's range/angle model when given.
+          const Mat3 Sigma = noise_models ? (*noise_models)[k].covariance(p_L)
+                                          : Mat3(spec.noise_m * spec.noise_m * Mat3::Identity());
           const Eigen::LLT<Mat3> llt(Sigma);
           p_L += llt.matrixL() * Vec3(n01(rng), n01(rng), n01(rng));
           obs.cluster.add(p_L);
