@@ -1,0 +1,163 @@
+// ICP (point-to-point with FS3R, point-to-plane) and the k-d tree wrapper on synthetic clouds.
+#include "io/nearest_neighbors.h"
+#include "pipeline/icp.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace rigcal {
+namespace {
+
+/// Points on the faces of a 4 x 3 x 2 m box plus a sphere of radius 0.7 m inside it: a
+/// geometry that constrains all six degrees of freedom.
+Eigen::Matrix3Xf boxAndSphere(std::mt19937& rng, int count) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> n(0.0, 1.0);
+  Eigen::Matrix3Xf P(3, count);
+  const Eigen::Vector3d half(2.0, 1.5, 1.0);
+  for (int i = 0; i < count; ++i) {
+    Eigen::Vector3d p;
+    if (i % 4 == 0) {
+      p = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized() * 0.7 + Eigen::Vector3d(0.5, 0.2, 0.0);
+    } else {
+      p = Eigen::Vector3d(u(rng), u(rng), u(rng)).cwiseProduct(half);
+      const int axis = i % 3;
+      p(axis) = (u(rng) > 0 ? 1.0 : -1.0) * half(axis);
+    }
+    P.col(i) = p.cast<float>();
+  }
+  return P;
+}
+
+TEST(IcpNearestNeighbors, MatchesBruteForce) {
+  std::mt19937 rng(1);
+  const Eigen::Matrix3Xf pts = boxAndSphere(rng, 2000);
+  const NearestNeighbors tree(pts);
+  EXPECT_EQ(tree.size(), 2000u);
+  std::uniform_real_distribution<double> u(-2.5, 2.5);
+  for (int q = 0; q < 50; ++q) {
+    const Eigen::Vector3d x(u(rng), u(rng), u(rng));
+    std::vector<std::pair<double, int>> all;
+    for (int i = 0; i < pts.cols(); ++i) all.push_back({(pts.col(i).cast<double>() - x).squaredNorm(), i});
+    std::sort(all.begin(), all.end());
+    const std::vector<Neighbor> k = tree.knn(x, 5);
+    ASSERT_EQ(k.size(), 5u);
+    for (int j = 0; j < 5; ++j) {
+      EXPECT_EQ(k[static_cast<std::size_t>(j)].index, all[static_cast<std::size_t>(j)].second);
+      EXPECT_NEAR(k[static_cast<std::size_t>(j)].squared_distance, all[static_cast<std::size_t>(j)].first, 1e-5);
+    }
+    const double r = 0.3;
+    std::size_t inside = 0;
+    for (const auto& a : all) inside += a.first <= r * r * (1 - 1e-6) ? 1 : 0;
+    const std::vector<Neighbor> rad = tree.radius(x, r);
+    EXPECT_NEAR(static_cast<double>(rad.size()), static_cast<double>(inside), 1.0);
+    for (const Neighbor& nb : rad) EXPECT_LE(nb.squared_distance, r * r * (1 + 1e-5));
+    EXPECT_EQ(tree.nearest(x, 1e-9).index, -1);
+  }
+  const NearestNeighbors empty{Eigen::Matrix3Xf(3, 0)};
+  EXPECT_TRUE(empty.knn(Eigen::Vector3d::Zero(), 3).empty());
+  EXPECT_EQ(empty.nearest(Eigen::Vector3d::Zero()).index, -1);
+}
+
+struct IcpCase {
+  IcpMethod method;
+  IcpRobustKernel kernel;
+};
+
+class IcpVariants : public ::testing::TestWithParam<IcpCase> {};
+
+TEST_P(IcpVariants, RecoversAKnownTransformWithNoiseAndOutliers) {
+  std::mt19937 rng(2);
+  const Eigen::Matrix3Xf target = boxAndSphere(rng, 20000);
+  const SE3 T_true = makeSE3(rotationFromRpy(Vec3(0.05, -0.08, 0.12)), Vec3(0.12, -0.08, 0.05));
+  // Source: 8000 of the target points seen from the source frame, 3 mm noise, 10% outliers.
+  Eigen::Matrix3Xf src(3, 8000);
+  std::normal_distribution<double> n(0.0, 0.003);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int i = 0; i < src.cols(); ++i) {
+    Eigen::Vector3d p = T_true.inverse() * target.col(2 * i + 1).cast<double>();
+    p += Eigen::Vector3d(n(rng), n(rng), n(rng));
+    if (i % 10 == 0) p = Eigen::Vector3d(u(rng), u(rng), u(rng));
+    src.col(i) = p.cast<float>();
+  }
+  IcpSettings s;
+  s.method = GetParam().method;
+  s.kernel = GetParam().kernel;
+  s.max_correspondence_distance_m = 0.5;
+  s.huber_delta_m = 0.01;
+  s.trimmed_fraction = 0.85;
+  s.gate_rmse_factor = 5.0;
+  s.min_correspondence_distance_m = 0.05;
+  const IcpResult r = icp(src, target, SE3::Identity(), s);
+  EXPECT_TRUE(r.converged) << toString(r.status) << " " << r.message;
+  // Point-to-point sees exact correspondences up to the 3 mm noise; point-to-plane is limited by
+  // the PCA normals of a target with ~5 cm spacing (the sphere's curvature tilts them).
+  const double tol_deg = s.method == IcpMethod::kPointToPlane ? 0.03 : 0.01;
+  EXPECT_LT(rotationDistance(r.T_target_source, T_true), tol_deg * M_PI / 180.0)
+      << rotationDistance(r.T_target_source, T_true) * 180 / M_PI << " deg";
+  EXPECT_LT(translationDistance(r.T_target_source, T_true), 1e-3);
+  EXPECT_GT(r.inliers, 4800u);
+  EXPECT_LT(r.rmse_m, 0.01);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Icp, IcpVariants,
+    ::testing::Values(IcpCase{IcpMethod::kPointToPointFs3r, IcpRobustKernel::kHuber},
+                      IcpCase{IcpMethod::kPointToPointFs3r, IcpRobustKernel::kTrimmed},
+                      IcpCase{IcpMethod::kPointToPlane, IcpRobustKernel::kHuber},
+                      IcpCase{IcpMethod::kPointToPlane, IcpRobustKernel::kTrimmed}));
+
+TEST(Icp, PointToPlaneHandlesIndependentlyResampledSurfaces) {
+  std::mt19937 rng(5);
+  const Eigen::Matrix3Xf target = boxAndSphere(rng, 20000);
+  const SE3 T_true = makeSE3(rotationFromRpy(Vec3(0.05, -0.08, 0.12)), Vec3(0.12, -0.08, 0.05));
+  const Eigen::Matrix3Xf src = (T_true.inverse().cast<float>() * boxAndSphere(rng, 8000)).eval();
+  IcpSettings s;
+  s.method = IcpMethod::kPointToPlane;
+  s.max_correspondence_distance_m = 0.5;
+  s.huber_delta_m = 0.02;
+  const IcpResult r = icp(src, target, SE3::Identity(), s);
+  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_LT(rotationDistance(r.T_target_source, T_true), 0.05 * M_PI / 180.0);
+  EXPECT_LT(translationDistance(r.T_target_source, T_true), 2e-3);
+}
+
+TEST(Icp, ExactCopyConvergesToTheTruthFromIdentity) {
+  std::mt19937 rng(3);
+  const Eigen::Matrix3Xf target = boxAndSphere(rng, 5000);
+  const SE3 T_true = makeSE3(rotationFromRpy(Vec3(0.02, 0.03, -0.04)), Vec3(0.05, 0.02, -0.03));
+  const Eigen::Matrix3Xf src = (T_true.inverse().cast<float>() * target).eval();
+  for (IcpMethod m : {IcpMethod::kPointToPointFs3r, IcpMethod::kPointToPlane}) {
+    IcpSettings s;
+    s.method = m;
+    const IcpResult r = icp(src, target, SE3::Identity(), s);
+    EXPECT_TRUE(r.converged);
+    EXPECT_LT(rotationDistance(r.T_target_source, T_true), 1e-6);
+    EXPECT_LT(translationDistance(r.T_target_source, T_true), 1e-6);
+  }
+}
+
+TEST(Icp, ReportsTooFewCorrespondencesAndInvalidInput) {
+  std::mt19937 rng(4);
+  const Eigen::Matrix3Xf target = boxAndSphere(rng, 1000);
+  const SE3 far = makeSE3(Mat3::Identity(), Vec3(100.0, 0.0, 0.0));
+  IcpSettings s;
+  EXPECT_EQ(icp(target, target, far, s).status, IcpStatus::kTooFewCorrespondences);
+  EXPECT_EQ(icp(Eigen::Matrix3Xf(3, 0), target, SE3::Identity(), s).status, IcpStatus::kInvalidInput);
+  const IcpTarget no_normals(target, false);
+  s.method = IcpMethod::kPointToPlane;
+  EXPECT_EQ(icp(target, no_normals, SE3::Identity(), s).status, IcpStatus::kInvalidInput);
+}
+
+TEST(Icp, VoxelDownsampleKeepsOnePointPerVoxel) {
+  Eigen::Matrix3Xf p(3, 4);
+  p << 0.01f, 0.02f, 0.5f, 0.51f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f;
+  const Eigen::Matrix3Xf d = voxelDownsample(p, 0.1);
+  ASSERT_EQ(d.cols(), 2);
+  EXPECT_NEAR(d(0, 0), 0.015f, 1e-6f);
+  EXPECT_NEAR(d(0, 1), 0.505f, 1e-6f);
+}
+
+}  // namespace
+}  // namespace rigcal
