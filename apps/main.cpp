@@ -8,6 +8,7 @@
 
 namespace rigcal::app {
 Command registerSimulate(CLI::App& parent, int argc, char** argv);
+Command registerCalibrate(CLI::App& parent);
 }  // namespace rigcal::app
 
 int main(int argc, char** argv) {
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
 
   std::vector<rigcal::app::Command> commands;
+  commands.push_back(rigcal::app::registerCalibrate(app));
   commands.push_back(rigcal::app::registerSimulate(app, argc, argv));
 
   try {

@@ -1,0 +1,303 @@
+#include "pipeline/calibrate.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "core/cost.h"
+#include "core/voxel/association.h"
+#include "io/error.h"
+#include "io/integration_io.h"
+#include "io/report.h"
+#include "io/results_io.h"
+
+namespace rigcal {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// RMS thickness sqrt(cost / N) of every feature seen by two or more scans, at a state.
+std::vector<double> featureThickness(const RigProblem& problem, const RigState& state) {
+  std::vector<double> out;
+  for (std::size_t i = 0; i < problem.features().size(); ++i) {
+    const auto world = problem.worldClusters(state, static_cast<int>(i));
+    if (world.size() < 2) continue;
+    PointCluster merged;
+    for (const auto& w : world) merged += w;
+    out.push_back(std::sqrt(std::max(0.0, featureCost(problem.features()[i].kind, merged)) / merged.N));
+  }
+  return out;
+}
+
+double overallRms(const ResidualStats& r) {
+  double s = 0.0, n = 0.0;
+  for (std::size_t k = 0; k < r.points.size(); ++k) {
+    s += r.sum_sq_m2[k];
+    n += r.points[k];
+  }
+  return n > 0.0 ? std::sqrt(s / n) : 0.0;
+}
+
+std::string fmt(double v, int precision = 4) {
+  std::ostringstream os;
+  os.precision(precision);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+io::MergedClouds mergeClouds(const Capture& capture, const std::vector<SE3>& T_W_B,
+                             const std::vector<SE3>& T_B_L, std::size_t max_points) {
+  io::MergedClouds m;
+  std::size_t total = 0;
+  for (const auto& l : capture.lidars) {
+    m.lidar_names.push_back(l.name);
+    for (const auto& s : l.scans) total += s.size();
+  }
+  const std::size_t stride = std::max<std::size_t>(1, (total + max_points - 1) / std::max<std::size_t>(max_points, 1));
+  for (std::size_t k = 0; k < capture.lidars.size(); ++k) {
+    const auto& l = capture.lidars[k];
+    for (std::size_t i = 0; i < l.scans.size(); ++i) {
+      const Scan& s = l.scans[i];
+      const Eigen::Isometry3f G = (T_W_B[l.keyframe[i]] * T_B_L[k]).cast<float>();
+      const Eigen::Index n = static_cast<Eigen::Index>((s.size() + stride - 1) / stride);
+      Eigen::Matrix3Xf p(3, n);
+      std::vector<float> intensity;
+      for (Eigen::Index c = 0; c < n; ++c) {
+        p.col(c) = G * s.points.col(c * static_cast<Eigen::Index>(stride));
+        if (!s.intensity.empty()) intensity.push_back(s.intensity[c * stride]);
+      }
+      m.append(p, static_cast<std::int32_t>(k), intensity);
+    }
+  }
+  return m;
+}
+
+CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings, const LogFn& log) {
+  const auto t_start = Clock::now();
+  CalibrationRun run;
+  CalibrationResult& result = run.result;
+  run.capture = readCapture(config, settings.num_threads, log);
+  const Capture& cap = run.capture;
+  result.runtime.push_back({"read, keyframes, initial trajectory", since(t_start)});
+  const int M = static_cast<int>(cap.keyframe_stamps_ns.size());
+  const int K = static_cast<int>(cap.lidars.size());
+  if (log) log("keyframes: " + std::to_string(M) + " (trajectory from " + cap.trajectory_source + ")");
+
+  // Initial state.
+  RigState initial;
+  initial.T_W_B = cap.T_W_B;
+  std::vector<double> sigma(K, 0.02);
+  std::vector<bool> noise_given(K, false);
+  VoxelSettings vs = settings.association;
+  vs.num_threads = settings.num_threads;
+  vs.noise_models.clear();
+  for (int k = 0; k < K; ++k) {
+    const LidarSettings* ls = config.lidar(cap.lidars[k].name);
+    if (k == 0) {
+      initial.T_B_L.push_back(SE3::Identity());
+    } else if (ls && ls->initial_extrinsic) {
+      initial.T_B_L.push_back(*ls->initial_extrinsic);
+    } else {
+      throw Error(ErrorKind::kConfig, config.source_path,
+                  "lidars." + cap.lidars[k].name +
+                      ".initial_extrinsic: the automatic initial guess (auto) is not available in this "
+                      "version; give the CAD extrinsic {translation_m, rpy_deg}");
+    }
+    PointNoiseModel model;
+    if (ls && ls->noise) {
+      model = PointNoiseModel{ls->noise->range_sigma_m, ls->noise->angle_sigma_deg * M_PI / 180.0};
+      sigma[k] = ls->noise->range_sigma_m;
+      noise_given[k] = true;
+    }
+    vs.noise_models.push_back(model);
+  }
+
+  // Association callback over every (keyframe, lidar) scan.
+  AssociationInput in;
+  for (int k = 0; k < K; ++k)
+    for (std::size_t i = 0; i < cap.lidars[k].scans.size(); ++i)
+      in.scans.push_back(ScanRef{cap.lidars[k].keyframe[i], k, &cap.lidars[k].scans[i]});
+  VoxelAssociator associator(vs);
+  AssociationResult last;
+  double t_assoc = 0.0;
+  const AssociateFn associate = [&](const RigState& state, int round) {
+    const auto t0 = Clock::now();
+    in.T_W_B = state.T_W_B;
+    in.T_B_L = state.T_B_L;
+    last = associator.associate(in, static_cast<std::size_t>(round));
+    if (!last.ok()) throw Error(ErrorKind::kData, "association: " + last.message);
+    t_assoc += since(t0);
+    if (log) log("association round " + std::to_string(round + 1) + ": " + std::to_string(last.features.size()) +
+                 " plane features, " + std::to_string(last.stats.points_used) + " points");
+    return last.features;
+  };
+
+  ScheduleSettings schedule = settings.schedule;
+  schedule.stage.noise_sigma_m = sigma;
+  schedule.stage.num_threads = settings.num_threads;
+
+  // Before: the coarse association at the initial state.
+  const Features before_features = associate(initial, 0);
+  RigProblemSettings ps;
+  ps.noise_sigma_m = sigma;
+  ps.num_threads = settings.num_threads;
+  ps.robust = schedule.stage.robust;
+  RigProblem before_problem(before_features, M, K, ps);
+  const ResidualStats res_before = before_problem.residuals(initial);
+  result.thickness_before_m = featureThickness(before_problem, initial);
+  result.cost_initial = before_problem.cost(initial);
+
+  const auto t_opt = Clock::now();
+  const ScheduleResult sr = runSchedule(initial, M, K, associate, schedule);
+  for (const auto& r : sr.runs) {
+    StageHistory h;
+    h.name = "round " + std::to_string(r.round + 1) + " / " + toString(r.stage);
+    h.cost = r.lm.cost_history;
+    h.iterations = r.lm.iterations;
+    h.termination = toString(r.lm.status);
+    result.iterations += r.lm.iterations;
+    result.history.push_back(h);
+    if (log) log(h.name + ": " + r.lm.briefReport());
+  }
+  const RigState& state = sr.state;
+
+  // After: the finest association at the final state.
+  const Features final_features = associate(state, schedule.rounds - 1);
+  result.runtime.push_back({"association", t_assoc});
+  result.runtime.push_back({"optimisation", since(t_opt) - t_assoc});
+  const auto t_cov = Clock::now();
+  const ResidualStats res_after = RigProblem(final_features, M, K, ps).residuals(state);
+  // Noise not given: the per-lidar residual RMS (chi-square estimate) is the sigma.
+  for (int k = 0; k < K; ++k)
+    if (!noise_given[k] && res_after.points[k] > 0) sigma[k] = res_after.rms(k);
+  ps.noise_sigma_m = sigma;
+  RigProblem problem(final_features, M, K, ps);
+  problem.updateWeights(state);
+  result.thickness_after_m = featureThickness(problem, state);
+  result.cost_final = problem.cost(state);
+  const Eigen::MatrixXd cov = covarianceFromInformation(laplaceInformation(problem, state), settings.covariance);
+
+  result.base_lidar = cap.lidars[0].name;
+  result.keyframe_stamps_ns = cap.keyframe_stamps_ns;
+  result.T_W_B = state.T_W_B;
+  result.map_thickness_m_before = overallRms(res_before);
+  result.map_thickness_m_after = overallRms(res_after);
+  result.covisibility = Eigen::MatrixXi::Zero(K, K);
+  for (const auto& f : final_features) {
+    std::vector<char> seen(K, 0);
+    for (const auto& o : f.observations) seen[o.lidar] = 1;
+    for (int a = 0; a < K; ++a)
+      for (int b = 0; b < K; ++b) result.covisibility(a, b) += seen[a] && seen[b];
+  }
+  bool degenerate = false;
+  for (int k = 0; k < K; ++k) {
+    LidarResult lr;
+    lr.name = cap.lidars[k].name;
+    lr.T_base_lidar = state.T_B_L[k];
+    lr.T_base_lidar_initial = initial.T_B_L[k];
+    lr.residual_rms_m_before = res_before.rms(k);
+    lr.residual_rms_m = res_after.rms(k);
+    lr.noise_sigma_m = sigma[k];
+    lr.noise_estimated = !noise_given[k];
+    lr.features = res_after.features[k];
+    lr.points = static_cast<std::int64_t>(res_after.points[k]);
+    lr.scans = static_cast<int>(cap.lidars[k].scans.size());
+    if (k > 0) {
+      lr.covariance = marginalBlock(cov, problem.extrinsicIndex(k));
+      lr.covariance_laplace = lr.covariance;
+      lr.observability = analyseObservability(lr.covariance, settings.covariance);
+      if (!lr.observability.ok) {
+        degenerate = true;
+        result.warnings.push_back("lidar " + lr.name + ": " + lr.observability.description);
+      }
+    } else {
+      lr.observability.description = "base lidar (defines the frame)";
+    }
+    result.lidars.push_back(lr);
+  }
+  for (int a = 0; a < K; ++a) {
+    for (int b = a + 1; b < K; ++b) {
+      LidarPairResult p;
+      p.a = cap.lidars[a].name;
+      p.b = cap.lidars[b].name;
+      p.T_a_b = state.T_B_L[a].inverse() * state.T_B_L[b];
+      p.shared_features = result.covisibility(a, b);
+      if (a == 0) {
+        p.covariance = result.lidars[b].covariance;
+      } else {
+        p.covariance = relativeCovariance(
+            state.T_B_L[a], jointBlock(cov, problem.extrinsicIndex(a), problem.extrinsicIndex(b)));
+      }
+      result.pairs.push_back(p);
+    }
+  }
+  result.runtime.push_back({"covariance", since(t_cov)});
+  for (const auto& w : cap.warnings) result.warnings.push_back(w);
+  if (!sr.converged) result.warnings.push_back("the last joint stage did not converge");
+  result.status = degenerate ? CalibrationStatus::kDegenerate
+                             : sr.converged ? CalibrationStatus::kOk : CalibrationStatus::kNotConverged;
+
+  const auto t_merge = Clock::now();
+  run.before = mergeClouds(cap, initial.T_W_B, initial.T_B_L);
+  run.after = mergeClouds(cap, state.T_W_B, state.T_B_L);
+  result.runtime.push_back({"merged maps", since(t_merge)});
+  result.config_echo["config"] = config.source_path;
+  result.config_echo["data"] = config.data_dir;
+  result.config_echo["base_lidar"] = config.base_lidar;
+  result.config_echo["keyframes"] = std::to_string(M);
+  result.config_echo["threads"] = std::to_string(settings.num_threads);
+  for (int k = 0; k < K; ++k)
+    result.config_echo["noise." + cap.lidars[k].name] =
+        fmt(sigma[k]) + " m" + (noise_given[k] ? "" : " (estimated)");
+  return run;
+}
+
+std::vector<std::string> writeOutputs(const CalibrationRun& run, const std::string& out_dir) {
+  const fs::path out = fs::absolute(out_dir).lexically_normal();
+  const fs::path parent = out.parent_path();
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) throw Error(ErrorKind::kUsage, parent.string(), "cannot create the output folder's parent: " + ec.message());
+  const std::string tag = std::to_string(::getpid());
+  const fs::path tmp = parent / (out.filename().string() + ".tmp-" + tag);
+  fs::remove_all(tmp, ec);
+  fs::create_directory(tmp, ec);
+  if (ec) throw Error(ErrorKind::kUsage, tmp.string(), "cannot create: " + ec.message());
+  std::vector<std::string> files;
+  try {
+    for (const auto& f : io::writeResultFiles(run.result, tmp.string())) files.push_back(f);
+    for (const auto& f : io::writeIntegrationFiles(run.result, tmp.string())) files.push_back(f);
+    io::writeMergedPcd((tmp / "merged_before.pcd").string(), run.before);
+    io::writeMergedPcd((tmp / "merged_after.pcd").string(), run.after);
+    files.push_back((tmp / "merged_before.pcd").string());
+    files.push_back((tmp / "merged_after.pcd").string());
+    for (const auto& f : io::writeReport(run.result, run.before, run.after, tmp.string())) files.push_back(f);
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+  // Swap in: the old OUT (if any) moves aside, the new one takes its name, the old one goes.
+  const fs::path old = parent / (out.filename().string() + ".old-" + tag);
+  const bool had_old = fs::exists(out);
+  if (had_old) fs::rename(out, old);
+  fs::rename(tmp, out, ec);
+  if (ec) {
+    if (had_old) fs::rename(old, out);
+    fs::remove_all(tmp);
+    throw Error(ErrorKind::kUsage, out.string(), "cannot move the results into place: " + ec.message());
+  }
+  if (had_old) fs::remove_all(old, ec);
+  for (auto& f : files) f = (out / fs::path(f).filename()).string();
+  return files;
+}
+
+}  // namespace rigcal

@@ -1,0 +1,43 @@
+// `rigcal calibrate`: ingest -> initial guess -> association -> staged joint BA -> covariance ->
+// result, and the files of OUT written all at once (never a partial or mixed OUT).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/calibration_result.h"
+#include "core/covariance.h"
+#include "core/stages.h"
+#include "core/voxel/voxel_settings.h"
+#include "io/config.h"
+#include "io/merged_cloud.h"
+#include "pipeline/capture.h"
+
+namespace rigcal {
+
+struct CalibrateSettings {
+  ScheduleSettings schedule;           ///< rounds x stages, LM settings
+  VoxelSettings association;           ///< voxel association (noise models filled from the config)
+  CovarianceSettings covariance;       ///< observability limits
+  int num_threads = 1;
+};
+
+struct CalibrationRun {
+  CalibrationResult result;
+  Capture capture;
+  io::MergedClouds before, after;
+};
+
+/// Runs the calibration on a loaded config. Throws rigcal::Error for config and input-data errors;
+/// an untrustworthy result (degenerate, not converged) is returned with that status.
+CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings, const LogFn& log = {});
+
+/// Writes every output file into a fresh temporary directory beside out_dir, then replaces out_dir
+/// with it in one rename; an earlier OUT is untouched when anything fails. Returns the final paths.
+std::vector<std::string> writeOutputs(const CalibrationRun& run, const std::string& out_dir);
+
+/// Merged map of every used scan at a state (for the report and merged_*.pcd).
+io::MergedClouds mergeClouds(const Capture& capture, const std::vector<SE3>& T_W_B,
+                             const std::vector<SE3>& T_B_L, std::size_t max_points = 2'000'000);
+
+}  // namespace rigcal

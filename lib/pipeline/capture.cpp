@@ -1,0 +1,171 @@
+#include "pipeline/capture.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "io/error.h"
+#include "io/point_file.h"
+#include "io/sweep_dir.h"
+#include "io/tum_poses.h"
+#include "pipeline/icp.h"
+#include "pipeline/keyframes.h"
+
+namespace rigcal {
+
+namespace {
+
+std::vector<std::string> orderedNames(const Config& config) {
+  std::vector<std::string> names = {config.base_lidar};
+  for (const auto& l : config.lidars)
+    if (l.name != config.base_lidar) names.push_back(l.name);
+  return names;
+}
+
+std::vector<Scan> readAll(const Config& config, const LidarFiles& files, LidarCapture* out) {
+  std::vector<Scan> scans;
+  scans.reserve(files.files.size());
+  for (const auto& f : files.files) {
+    ReadOptions options = config.readOptions(files.name);
+    options.stamp_ns = f.stamp_ns;
+    PointFileResult r = readPointFile(f.path, options);
+    r.scan.stamp_ns = f.stamp_ns;
+    out->points += static_cast<std::int64_t>(r.stats.points_kept);
+    out->dropped += static_cast<std::int64_t>(r.stats.points_read - r.stats.points_kept);
+    scans.push_back(std::move(r.scan));
+  }
+  out->files = static_cast<int>(files.files.size());
+  return scans;
+}
+
+// Scan-to-map point-to-plane ICP over the base scans: T_W_B(0) = I, each next scan registered to
+// the map of the previous ones from the previous pose.
+std::vector<SE3> icpTrajectory(const std::vector<Scan>& scans, const LogFn& log) {
+  std::vector<SE3> T_W_B = {SE3::Identity()};
+  IcpSettings s;
+  s.method = IcpMethod::kPointToPlane;
+  s.max_correspondence_distance_m = 1.0;
+  s.gate_rmse_factor = 3.0;
+  s.min_correspondence_distance_m = 0.1;
+  s.source_voxel_m = 0.1;
+  s.max_iterations = 50;
+  const double map_voxel_m = 0.1;
+  Eigen::Matrix3Xf map = voxelDownsample(scans[0].points, map_voxel_m);
+  for (std::size_t i = 1; i < scans.size(); ++i) {
+    const IcpTarget target(map, true, s.normal_neighbors);
+    // Constant-velocity prediction: the last step repeated (turntables and loops move evenly).
+    const SE3 guess = i >= 2 ? T_W_B[i - 1] * (T_W_B[i - 2].inverse() * T_W_B[i - 1]) : T_W_B.back();
+    const IcpResult r = icp(scans[i].points, target, guess, s);
+    if (r.status == IcpStatus::kTooFewCorrespondences || r.status == IcpStatus::kSolverFailure ||
+        r.status == IcpStatus::kInvalidInput)
+      throw Error(ErrorKind::kData, "initial base trajectory: ICP of base scan " + std::to_string(i) +
+                                        " to the map failed (" + toString(r.status) + ": " + r.message +
+                                        "); provide poses.txt in the sweep directory");
+    T_W_B.push_back(r.T_target_source);
+    const Eigen::Matrix3Xf moved = (r.T_target_source.cast<float>() * scans[i].points);
+    Eigen::Matrix3Xf merged(3, map.cols() + moved.cols());
+    merged << map, moved;
+    map = voxelDownsample(merged, map_voxel_m);
+    if (log && (i % 8 == 0 || i + 1 == scans.size()))
+      log("initial trajectory: " + std::to_string(i + 1) + "/" + std::to_string(scans.size()) +
+          " base scans registered (rmse " + std::to_string(r.rmse_m * 1000.0).substr(0, 5) + " mm)");
+  }
+  return T_W_B;
+}
+
+}  // namespace
+
+Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log) {
+  const std::vector<std::string> names = orderedNames(config);
+  const SweepListing listing = listSweepDirectory(config.data_dir, names);
+  Capture cap;
+  std::vector<std::vector<Scan>> all(names.size());
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const auto it = std::find_if(listing.lidars.begin(), listing.lidars.end(),
+                                 [&](const LidarFiles& l) { return l.name == names[k]; });
+    if (it == listing.lidars.end())
+      throw Error(ErrorKind::kData, config.data_dir, "no folder for lidar '" + names[k] + "'");
+    LidarCapture lc;
+    lc.name = names[k];
+    all[k] = readAll(config, *it, &lc);
+    cap.lidars.push_back(std::move(lc));
+    if (log)
+      log("read " + names[k] + ": " + std::to_string(cap.lidars.back().files) + " scans, " +
+          std::to_string(cap.lidars.back().points) + " points");
+  }
+
+  // Base trajectory over all base scans.
+  const std::vector<Scan>& base = all[0];
+  std::vector<std::int64_t> base_stamps;
+  for (const auto& s : base) base_stamps.push_back(s.stamp_ns);
+  std::vector<SE3> base_poses;
+  if (config.capture.mode == CaptureMode::kStatic) {
+    base_poses.assign(base.size(), SE3::Identity());
+    cap.trajectory_source = "static";
+  } else if (!listing.poses_path.empty()) {
+    const std::vector<StampedPose> poses = readTumPoses(listing.poses_path);
+    std::vector<std::int64_t> ps;
+    std::vector<SE3> pp;
+    for (const auto& p : poses) {
+      ps.push_back(p.stamp_ns);
+      pp.push_back(p.T_W_B);
+    }
+    const PoseTrack track(ps, pp);
+    if (track.empty()) throw Error(ErrorKind::kData, listing.poses_path, "stamps are not increasing");
+    for (const auto s : base_stamps) {
+      const auto T = track.at(s, 50'000'000);
+      if (!T) throw Error(ErrorKind::kData, listing.poses_path, "no pose near base scan stamp " + std::to_string(s));
+      base_poses.push_back(*T);
+    }
+    const SE3 T0inv = base_poses.front().inverse();  // W = first base scan
+    for (auto& T : base_poses) T = T0inv * T;
+    cap.trajectory_source = "poses.txt";
+  } else {
+    base_poses = base.size() > 1 ? icpTrajectory(base, log) : std::vector<SE3>{SE3::Identity()};
+    cap.trajectory_source = "icp";
+  }
+
+  std::vector<Keyframe> keyframes;
+  if (config.capture.mode == CaptureMode::kStatic) {
+    keyframes.push_back(Keyframe{0, base_stamps.front(), SE3::Identity()});
+  } else {
+    keyframes = selectKeyframes(base_stamps, base_poses, config.keyframes);
+  }
+  for (const auto& kf : keyframes) {
+    cap.keyframe_stamps_ns.push_back(kf.stamp_ns);
+    cap.T_W_B.push_back(kf.T_W_B);
+    cap.lidars[0].scans.push_back(base[kf.base_scan]);
+    cap.lidars[0].keyframe.push_back(static_cast<int>(cap.keyframe_stamps_ns.size()) - 1);
+  }
+
+  // Other lidars: each scan joins the keyframe nearest in time (within half the smallest
+  // keyframe spacing, at most 0.5 s); one scan per (keyframe, lidar), the nearest.
+  std::int64_t max_dt = 500'000'000;
+  for (std::size_t i = 1; i < cap.keyframe_stamps_ns.size(); ++i)
+    max_dt = std::min(max_dt, (cap.keyframe_stamps_ns[i] - cap.keyframe_stamps_ns[i - 1]) / 2);
+  const PoseTrack track(base_stamps, base_poses);
+  for (std::size_t k = 1; k < names.size(); ++k) {
+    std::vector<std::int64_t> stamps;
+    for (const auto& s : all[k]) stamps.push_back(s.stamp_ns);
+    const AssignmentResult a = assignScans(keyframes, track, stamps, max_dt, max_dt);
+    std::map<std::size_t, ScanAssignment> best;  // keyframe -> nearest scan
+    for (const auto& s : a.assigned) {
+      auto it = best.find(s.keyframe);
+      if (it == best.end() || std::llabs(s.dt_ns) < std::llabs(it->second.dt_ns)) best[s.keyframe] = s;
+    }
+    for (const auto& [kf, s] : best) {
+      cap.lidars[k].scans.push_back(all[k][s.scan]);
+      cap.lidars[k].keyframe.push_back(static_cast<int>(kf));
+    }
+    if (best.empty())
+      throw Error(ErrorKind::kData, config.data_dir + "/" + names[k],
+                  "no scan of lidar '" + names[k] + "' is within " + std::to_string(max_dt / 1e6) +
+                      " ms of a base keyframe (are the stamps on the same clock?)");
+    if (!a.unassigned.empty())
+      cap.warnings.push_back(names[k] + ": " + std::to_string(a.unassigned.size()) +
+                             " scans far from every keyframe were not used");
+  }
+  return cap;
+}
+
+}  // namespace rigcal
