@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "io/error.h"
+
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -273,6 +275,30 @@ bool writeCalibrationConfig(const std::string& path, const std::string& data_dir
     return false;
   }
   return writeText(path, out.c_str(), error);
+}
+
+std::map<std::string, SE3> readGroundTruthExtrinsics(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw Error(ErrorKind::kData, path, std::string("cannot read: ") + e.what());
+  }
+  std::map<std::string, SE3> out;
+  if (!root["lidars"] || !root["lidars"].IsMap()) throw Error(ErrorKind::kData, path, "lidars: missing");
+  for (const auto& kv : root["lidars"]) {
+    const std::string name = kv.first.as<std::string>();
+    const YAML::Node T = kv.second["T_base_lidar"];
+    if (!T || !T.IsSequence() || T.size() != 4)
+      throw Error(ErrorKind::kData, path, "lidars." + name + ".T_base_lidar: expected a 4x4 matrix");
+    Mat4 M;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) M(r, c) = T[r][c].as<double>();
+    SE3 X = SE3::Identity();
+    X.matrix() = M;
+    out[name] = X;
+  }
+  return out;
 }
 
 }  // namespace rigcal::io

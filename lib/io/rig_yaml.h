@@ -48,4 +48,8 @@ bool writeCalibrationConfig(const std::string& path, const std::string& data_dir
                             const std::map<std::string, InitialExtrinsic>& initial,
                             std::string* error);
 
+/// The true extrinsics of a ground_truth.yaml (lidars.<name>.T_base_lidar), for scoring any
+/// output against the simulator's truth. Throws rigcal::Error (kData) naming the file and key.
+std::map<std::string, SE3> readGroundTruthExtrinsics(const std::string& path);
+
 }  // namespace rigcal::io
