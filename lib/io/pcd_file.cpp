@@ -336,7 +336,10 @@ void readBinaryBody(const std::string& path, const std::string& bytes, const Pcd
 }  // namespace
 
 RawCloud readPcd(const std::string& path, const ReadOptions& options) {
-  const std::string bytes = readWholeFile(path);
+  return readPcdBytes(path, readWholeFile(path), options);
+}
+
+RawCloud readPcdBytes(const std::string& path, const std::string& bytes, const ReadOptions& options) {
   const PcdHeader h = parseHeader(path, bytes, options);
   RawCloud raw;
   raw.format = "pcd-" + h.data;

@@ -274,7 +274,10 @@ void readAscii(const std::string& path, const std::string& bytes, const PlyHeade
 }  // namespace
 
 RawCloud readPly(const std::string& path, const ReadOptions& options) {
-  const std::string bytes = readWholeFile(path);
+  return readPlyBytes(path, readWholeFile(path), options);
+}
+
+RawCloud readPlyBytes(const std::string& path, const std::string& bytes, const ReadOptions& options) {
   const PlyHeader h = parseHeader(path, bytes);
   std::size_t vertex = h.elements.size();
   for (std::size_t e = 0; e < h.elements.size(); ++e)

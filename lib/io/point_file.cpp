@@ -79,8 +79,7 @@ std::string readWholeFile(const std::string& path) {
 
 namespace {
 
-RawCloud readKitti(const std::string& path, const ReadOptions& options) {
-  const std::string bytes = readWholeFile(path);
+RawCloud readKittiBytes(const std::string& path, const std::string& bytes, const ReadOptions& options) {
   if (bytes.size() % 16 != 0)
     fail(path, "KITTI .bin expects float32 x y z intensity records of 16 bytes; the file has " +
                    std::to_string(bytes.size()) + " bytes (" + std::to_string(bytes.size() % 16) +
@@ -243,21 +242,41 @@ PointFileResult finalize(const RawCloud& raw, const ReadOptions& o, const std::s
 }  // namespace
 }  // namespace detail
 
-PointFileResult readPointFile(const std::string& path, const ReadOptions& options) {
+namespace {
+
+// The extension of `path` (lowercase) after checking the options and that rigcal reads it.
+std::string checkedExtension(const std::string& path, const ReadOptions& options) {
   if (!(options.time_unit_s > 0.0) || !std::isfinite(options.time_unit_s))
     throw Error(ErrorKind::kConfig, "time unit must be a positive number of seconds, got " +
                                         std::to_string(options.time_unit_s));
   const std::string ext = detail::lowerExtension(path);
+  if (ext != ".pcd" && ext != ".ply" && ext != ".bin")
+    throw Error(ErrorKind::kData, path, "unsupported extension '" + ext + "': expected .pcd, .ply or .bin");
+  return ext;
+}
+
+PointFileResult readBytesAs(const std::string& ext, const std::string& path, const std::string& bytes,
+                            const ReadOptions& options) {
   detail::RawCloud raw;
   if (ext == ".pcd")
-    raw = detail::readPcd(path, options);
+    raw = detail::readPcdBytes(path, bytes, options);
   else if (ext == ".ply")
-    raw = detail::readPly(path, options);
-  else if (ext == ".bin")
-    raw = detail::readKitti(path, options);
+    raw = detail::readPlyBytes(path, bytes, options);
   else
-    throw Error(ErrorKind::kData, path, "unsupported extension '" + ext + "': expected .pcd, .ply or .bin");
+    raw = detail::readKittiBytes(path, bytes, options);
   return detail::finalize(raw, options, path);
+}
+
+}  // namespace
+
+PointFileResult readPointFile(const std::string& path, const ReadOptions& options) {
+  const std::string ext = checkedExtension(path, options);
+  return readBytesAs(ext, path, detail::readWholeFile(path), options);
+}
+
+PointFileResult readPointBytes(const std::string& bytes, const std::string& name, const ReadOptions& options) {
+  const std::string ext = checkedExtension(name, options);
+  return readBytesAs(ext, name, bytes, options);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -70,6 +70,10 @@ struct PointFileResult {
 /// Reads one scan file. Throws rigcal::Error (kData) naming the path.
 PointFileResult readPointFile(const std::string& path, const ReadOptions& options = {});
 
+/// The same on the bytes of a file already in memory (fuzzing, archives); `name` picks the format
+/// by its extension and names the data in errors.
+PointFileResult readPointBytes(const std::string& bytes, const std::string& name, const ReadOptions& options = {});
+
 enum class PcdEncoding { kAscii, kBinary, kBinaryCompressed };
 
 /// Writes a scan as PCD with fields x y z [intensity] [t (seconds, float64)] [plane_id (int32)],

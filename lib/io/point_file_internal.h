@@ -37,5 +37,8 @@ std::string readWholeFile(const std::string& path);
 
 RawCloud readPcd(const std::string& path, const ReadOptions& options);
 RawCloud readPly(const std::string& path, const ReadOptions& options);
+/// The same on the bytes of a file already in memory; `path` only names it in errors.
+RawCloud readPcdBytes(const std::string& path, const std::string& bytes, const ReadOptions& options);
+RawCloud readPlyBytes(const std::string& path, const std::string& bytes, const ReadOptions& options);
 
 }  // namespace rigcal::detail
