@@ -46,13 +46,13 @@ std::string figureHtml(const Figure& f) {
          "</figcaption></figure>\n";
 }
 
-/// The figures whose id starts with `prefix`, in a two-column grid.
-std::string figures(const std::vector<Figure>& all, const std::string& prefix) {
+/// The figures whose id starts with `prefix`, in a two-column grid (or one column for wide ones).
+std::string figures(const std::vector<Figure>& all, const std::string& prefix, bool wide = false) {
   std::string out;
   for (const Figure& f : all) {
     if (f.id.rfind(prefix, 0) == 0) out += figureHtml(f);
   }
-  return out.empty() ? "" : "<div class=\"grid\">\n" + out + "</div>\n";
+  return out.empty() ? "" : "<div class=\"" + std::string(wide ? "wide" : "grid") + "\">\n" + out + "</div>\n";
 }
 
 std::string matrixPre(const SE3& T) {
@@ -87,6 +87,7 @@ th{background:#f2f2f2}td{font-variant-numeric:tabular-nums}table.kv th{width:130
 .status{display:inline-block;padding:2px 10px;border-radius:4px;color:#fff;font-weight:bold}
 .ok{background:#2a8a2a}.notok{background:#c0392b}td.bad{color:#c0392b;font-weight:bold}
 .grid{display:grid;grid-template-columns:repeat(auto-fit,minmax(560px,1fr));gap:12px}
+.wide{display:grid;grid-template-columns:1fr;gap:12px}table.summary td{white-space:nowrap}
 figure{margin:0}figure img{max-width:100%;border:1px solid #ddd}figcaption{font-size:13px;color:#555}
 pre{background:#f7f7f7;padding:6px;font-size:13px}.note{font-size:13px;color:#555}.warn{color:#c0392b}
 </style>
@@ -123,7 +124,7 @@ std::string report::html(const CalibrationResult& r, const MergedClouds& before,
   out += "<h2>Merged map</h2>\n" + figures(figs, "map_top") + figures(figs, "map_side");
   if (before.size() == 0 && after.size() == 0) out += "<p class=\"note\">No merged point clouds were given.</p>\n";
   if (!planes.empty()) {
-    out += "<h2>Thickest shared planes</h2>\n" + table(planesTable(planes)) + figures(figs, "plane_");
+    out += "<h2>Thickest shared planes</h2>\n" + table(planesTable(planes)) + figures(figs, "plane_", true);
   }
   for (const LidarResult& l : r.lidars) {
     if (l.name == r.base_lidar) {

@@ -12,6 +12,7 @@
 
 #include "io/error.h"
 #include "io/point_file.h"
+#include "io/outputs.h"
 #include "io/report.h"
 #include "io/report_internal.h"
 #include "test_results_io_fixture.h"
@@ -241,4 +242,20 @@ TEST(MergedCloud, PcdHasThePointsIntensityAndLidarIndex) {
   io::MergedClouds bad = after;
   bad.lidar.pop_back();
   EXPECT_THROW(io::writeMergedPcd((dir / "bad.pcd").string(), bad), Error);
+}
+
+TEST(Outputs, WriteOutputsWritesEveryFileOfOut) {
+  const CalibrationResult r = test::syntheticResult();
+  io::MergedClouds before, after;
+  test::syntheticClouds(&before, &after, 600);
+  const fs::path dir = test::freshDir("outputs_all");
+  const std::vector<std::string> written = io::writeOutputs(r, before, after, dir.string());
+  std::vector<std::string> names;
+  for (const std::string& p : written) names.push_back(fs::path(p).filename().string());
+  EXPECT_EQ(names, (std::vector<std::string>{"results.yaml", "results.json", "poses.txt", "lidars.urdf",
+                                             "static_transforms.launch.py", "sensor_kit_calibration.yaml",
+                                             "merged_before.pcd", "merged_after.pcd", "report.txt", "report.html"}));
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file() ? 1 : 0;
+  EXPECT_EQ(files, written.size());  // nothing else in OUT
 }
