@@ -19,7 +19,8 @@ struct MergedClouds {
   std::vector<std::string> lidar_names;   ///< names in CalibrationResult::lidars order
 
   std::size_t size() const { return static_cast<std::size_t>(points_W.cols()); }
-  /// Appends the points of one lidar (already in W).
+  /// Appends the points of one scan (already in W). Each call reallocates points_W: for a whole sweep
+  /// size points_W, intensity and lidar once and fill them instead.
   void append(const Eigen::Matrix3Xf& p_W, std::int32_t lidar_index, const std::vector<float>& point_intensity = {});
   /// "" when consistent, else what is wrong (sizes, lidar index out of range).
   std::string check() const;
