@@ -24,6 +24,15 @@ double robustWeight(const RobustSettings& s, double r, double sigma) {
   return 1.0;
 }
 
+Mat6 extrinsicChainJacobian(const SE3& T_W_B) {
+  const Mat3& R = T_W_B.linear();
+  Mat6 M = Mat6::Zero();
+  M.topLeftCorner<3, 3>() = R;
+  M.bottomLeftCorner<3, 3>() = hat(Vec3(T_W_B.translation())) * R;
+  M.bottomRightCorner<3, 3>() = R;
+  return M;
+}
+
 RigProblem::RigProblem(const Features& features, int num_keyframes, int num_lidars,
                        RigProblemSettings settings)
     : features_(features), num_keyframes_(num_keyframes), num_lidars_(num_lidars),
@@ -185,10 +194,7 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
         // first derivative M_j = [[R_j, 0], [[t_j]x R_j, R_j]].
         const Mat3& R = state.T_W_B[c.keyframe].linear();
         const Vec3 t = state.T_W_B[c.keyframe].translation();
-        Mat6 M = Mat6::Zero();
-        M.topLeftCorner<3, 3>() = R;
-        M.bottomLeftCorner<3, 3>() = hat(t) * R;
-        M.bottomRightCorner<3, 3>() = R;
+        const Mat6 M = extrinsicChainJacobian(state.T_W_B[c.keyframe]);
         const Vec3 g_r = g.head<3>(), g_t = g.tail<3>();
         Jt.segment<6>(le) += M.transpose() * g;
         Ut.middleRows(le, 6) += M.transpose() * Uv;

@@ -125,4 +125,10 @@ class RigObjective : public LmObjective {
 /// Robust weight of a feature of RMS thickness r with noise sigma (kernel of the settings).
 double robustWeight(const RobustSettings& settings, double rms_thickness_m, double sigma_m);
 
+/// First derivative of the virtual pose G(j,k) = T_W_B(j) T_B_Lk w.r.t. a left perturbation e of
+/// the extrinsic (DESIGN.md "Chain to the rig state"): d_G = M_j e with
+/// M_j = [[R_j, 0], [[t_j]x R_j, R_j]] for T_W_B(j) = (R_j, t_j). Chains a pose-space gradient g
+/// to the extrinsic as M_j^T g.
+Mat6 extrinsicChainJacobian(const SE3& T_W_B);
+
 }  // namespace rigcal
