@@ -5,4 +5,5 @@ file(GLOB _commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(rigcal main.cpp ${_commands})
 target_include_directories(rigcal PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rigcal PRIVATE rigcal::pipeline CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(rigcal PRIVATE nlohmann_json::nlohmann_json)  # regress --json
 rigcal_warnings(rigcal)
