@@ -10,9 +10,7 @@
 #include "core/cost.h"
 #include "core/voxel/association.h"
 #include "io/error.h"
-#include "io/integration_io.h"
-#include "io/report.h"
-#include "io/results_io.h"
+#include "io/outputs.h"
 
 namespace rigcal {
 
@@ -274,13 +272,7 @@ std::vector<std::string> writeOutputs(const CalibrationRun& run, const std::stri
   if (ec) throw Error(ErrorKind::kUsage, tmp.string(), "cannot create: " + ec.message());
   std::vector<std::string> files;
   try {
-    for (const auto& f : io::writeResultFiles(run.result, tmp.string())) files.push_back(f);
-    for (const auto& f : io::writeIntegrationFiles(run.result, tmp.string())) files.push_back(f);
-    io::writeMergedPcd((tmp / "merged_before.pcd").string(), run.before);
-    io::writeMergedPcd((tmp / "merged_after.pcd").string(), run.after);
-    files.push_back((tmp / "merged_before.pcd").string());
-    files.push_back((tmp / "merged_after.pcd").string());
-    for (const auto& f : io::writeReport(run.result, run.before, run.after, tmp.string())) files.push_back(f);
+    files = io::writeOutputs(run.result, run.before, run.after, tmp.string());
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;
