@@ -87,4 +87,27 @@ Command registerCalibrate(CLI::App& parent) {
   return Command{app, [o]() { return runCalibrate(*o); }};
 }
 
+Command registerReport(CLI::App& parent) {
+  struct Options {
+    std::string out, config;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* app = parent.add_subcommand(
+      "report",
+      "Rebuild OUT/report.html and OUT/report.txt from OUT/results.yaml and the recorded data\n"
+      "(the config the run used, or --config).\n\nExit codes: 0 ok, 1 usage, 2 input data error.");
+  app->add_option("out", o->out, "output folder of a calibrate run")->required()->check(CLI::ExistingDirectory);
+  app->add_option("--config", o->config, "config to read the data with (default: the one recorded)");
+  return Command{app, [o]() {
+                   spdlog::set_pattern("%v");
+                   try {
+                     for (const auto& f : rebuildReport(o->out, o->config)) spdlog::info("wrote {}", f);
+                     return static_cast<int>(kOk);
+                   } catch (const Error& e) {
+                     spdlog::error("error: {}", e.what());
+                     return exitCodeFor(e.kind());
+                   }
+                 }};
+}
+
 }  // namespace rigcal::app

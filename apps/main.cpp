@@ -9,6 +9,7 @@
 namespace rigcal::app {
 Command registerSimulate(CLI::App& parent, int argc, char** argv);
 Command registerCalibrate(CLI::App& parent);
+Command registerReport(CLI::App& parent);
 Command registerRegress(CLI::App& parent);
 }  // namespace rigcal::app
 
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
 
   std::vector<rigcal::app::Command> commands;
   commands.push_back(rigcal::app::registerCalibrate(app));
+  commands.push_back(rigcal::app::registerReport(app));
   commands.push_back(rigcal::app::registerSimulate(app, argc, argv));
   commands.push_back(rigcal::app::registerRegress(app));
 

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -11,6 +12,8 @@
 #include "core/voxel/association.h"
 #include "io/error.h"
 #include "io/outputs.h"
+#include "io/report.h"
+#include "io/results_io.h"
 
 namespace rigcal {
 
@@ -248,8 +251,8 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   run.before = mergeClouds(cap, initial.T_W_B, initial.T_B_L);
   run.after = mergeClouds(cap, state.T_W_B, state.T_B_L);
   result.runtime.push_back({"merged maps", since(t_merge)});
-  result.config_echo["config"] = config.source_path;
-  result.config_echo["data"] = config.data_dir;
+  result.config_echo["config"] = fs::absolute(config.source_path).lexically_normal().string();
+  result.config_echo["data"] = fs::absolute(config.data_dir).lexically_normal().string();
   result.config_echo["base_lidar"] = config.base_lidar;
   result.config_echo["keyframes"] = std::to_string(M);
   result.config_echo["threads"] = std::to_string(settings.num_threads);
@@ -290,6 +293,52 @@ std::vector<std::string> writeOutputs(const CalibrationRun& run, const std::stri
   if (had_old) fs::remove_all(old, ec);
   for (auto& f : files) f = (out / fs::path(f).filename()).string();
   return files;
+}
+
+std::vector<std::string> rebuildReport(const std::string& out_dir, const std::string& config_path,
+                                       const LogFn& log) {
+  const std::string results = (fs::path(out_dir) / "results.yaml").string();
+  if (!fs::exists(results))
+    throw Error(ErrorKind::kUsage, results, "not found: is this the OUT folder of a calibrate run?");
+  CalibrationRun run;
+  run.result = io::readResults(results);
+  std::string path = config_path;
+  if (path.empty()) {
+    const auto it = run.result.config_echo.find("config");
+    if (it == run.result.config_echo.end() || it->second.empty())
+      throw Error(ErrorKind::kUsage, results, "no config recorded; pass --config");
+    path = it->second;
+  }
+  const Config config = loadConfig(path);
+  run.capture = readCapture(config, 1, log);
+  if (run.capture.keyframe_stamps_ns != run.result.keyframe_stamps_ns)
+    throw Error(ErrorKind::kData, path, "the capture's keyframes differ from those in " + results);
+  std::vector<SE3> initial_T_B_L, final_T_B_L;
+  for (const auto& l : run.capture.lidars) {
+    const auto it = std::find_if(run.result.lidars.begin(), run.result.lidars.end(),
+                                 [&](const LidarResult& r) { return r.name == l.name; });
+    if (it == run.result.lidars.end()) throw Error(ErrorKind::kData, results, "lidars." + l.name + ": missing");
+    initial_T_B_L.push_back(it->T_base_lidar_initial);
+    final_T_B_L.push_back(it->T_base_lidar);
+  }
+  run.before = mergeClouds(run.capture, run.capture.T_W_B, initial_T_B_L);
+  run.after = mergeClouds(run.capture, run.result.T_W_B, final_T_B_L);
+  // Write beside, then rename over the old report files one by one (each file whole).
+  const fs::path tmp = fs::path(out_dir) / (".report.tmp-" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  std::vector<std::string> written;
+  try {
+    for (const auto& f : io::writeReport(run.result, run.before, run.after, tmp.string())) {
+      const fs::path dst = fs::path(out_dir) / fs::path(f).filename();
+      fs::rename(f, dst);
+      written.push_back(dst.string());
+    }
+  } catch (...) {
+    fs::remove_all(tmp);
+    throw;
+  }
+  fs::remove_all(tmp);
+  return written;
 }
 
 }  // namespace rigcal

@@ -36,6 +36,11 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
 /// with it in one rename; an earlier OUT is untouched when anything fails. Returns the final paths.
 std::vector<std::string> writeOutputs(const CalibrationRun& run, const std::string& out_dir);
 
+/// `rigcal report OUT`: rebuilds OUT/report.txt and report.html from OUT/results.yaml and the
+/// capture (the config recorded in the results, or config_path when given). Returns the paths.
+std::vector<std::string> rebuildReport(const std::string& out_dir, const std::string& config_path = "",
+                                       const LogFn& log = {});
+
 /// Merged map of every used scan at a state (for the report and merged_*.pcd).
 io::MergedClouds mergeClouds(const Capture& capture, const std::vector<SE3>& T_W_B,
                              const std::vector<SE3>& T_B_L, std::size_t max_points = 2'000'000);

@@ -110,3 +110,17 @@ TEST_F(CalibrateSample, FailingRunLeavesEarlierOutputUntouched) {
   fs::remove(bad);
   fs::remove(out_ + "_bad.log");
 }
+
+TEST_F(CalibrateSample, ReportCommandRebuildsTheReport) {
+  ASSERT_EQ(rc_, 0);
+  const std::string copy = out_ + "_copy";
+  fs::remove_all(copy);
+  fs::copy(out_, copy);
+  fs::remove(copy + "/report.html");
+  fs::remove(copy + "/report.txt");
+  EXPECT_EQ(run("report " + copy, copy + ".log"), 0) << slurp(copy + ".log");
+  EXPECT_EQ(slurp(copy + "/report.txt"), slurp(out_ + "/report.txt"));
+  EXPECT_NE(slurp(copy + "/report.html").find("data:image/png;base64,"), std::string::npos);
+  fs::remove_all(copy);
+  fs::remove(copy + ".log");
+}
