@@ -38,9 +38,41 @@ void perturbCoordinate(PointCluster* c, int r, double h) {
   if (a != b) c->P(b, a) += h;
 }
 
-void checkClusterJacobian(RigProblemSettings settings, unsigned seed) {
+// Edge features (lines with 2 cm noise) seen by the rig's scans, for the two-eigenvalue cost.
+Features edgeFeatures(const RigState& truth, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  Features out;
+  for (int e = 0; e < 16; ++e) {
+    const Vec3 centre = 8.0 * Vec3(n01(rng), n01(rng), 0.3 * n01(rng));
+    const Vec3 dir = Vec3(n01(rng), n01(rng), n01(rng)).normalized();
+    Feature f;
+    f.kind = FeatureKind::kEdge;
+    for (std::size_t j = 0; j < truth.T_W_B.size(); ++j)
+      for (std::size_t k = 0; k < truth.T_B_L.size(); ++k) {
+        if (u01(rng) > 0.5) continue;
+        const SE3 G_inv = (truth.T_W_B[j] * truth.T_B_L[k]).inverse();
+        ClusterObservation obs;
+        obs.keyframe = static_cast<int>(j);
+        obs.lidar = static_cast<int>(k);
+        for (int p = 0; p < 15; ++p) {
+          const Vec3 p_L = G_inv * (centre + (2.0 * u01(rng) - 1.0) * dir) +
+                           0.02 * Vec3(n01(rng), n01(rng), n01(rng));
+          obs.cluster.add(p_L);
+          obs.noise.add(p_L, 0.02 * 0.02 * Mat3::Identity());
+        }
+        f.observations.push_back(obs);
+      }
+    if (f.observations.size() >= 2) out.push_back(std::move(f));
+  }
+  return out;
+}
+
+void checkClusterJacobian(RigProblemSettings settings, unsigned seed, bool edges = false) {
   const test::SyntheticRig rig = smallRig(seed);
-  Features features = rig.features;  // the problem keeps a reference: perturbed in place below
+  // The problem keeps a reference to the features: they are perturbed in place below.
+  Features features = edges ? edgeFeatures(rig.truth, seed) : rig.features;
   std::mt19937 rng(seed + 7);
   const RigState state = test::perturbState(rig.truth, rng, 2.0, 0.1, 5.0, 0.2);
   settings.robust.kernel = RobustKernel::kHuber;
@@ -102,6 +134,10 @@ TEST(SandwichFiniteDiff, ClusterJacobianOtherGaugeMatchesCentralDifferences) {
   RigProblemSettings s;
   s.gauge_keyframe = 4;
   checkClusterJacobian(s, 13);
+}
+
+TEST(SandwichFiniteDiff, ClusterJacobianEdgesMatchesCentralDifferences) {
+  checkClusterJacobian({}, 14, /*edges=*/true);
 }
 
 TEST(SandwichMeat, LowRankAssemblyEqualsDenseSumOverClusters) {
