@@ -33,3 +33,7 @@ foreach(label unit integration realdata slow)
 endforeach()
 
 add_subdirectory(benchmarks)
+option(RIGCAL_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only; scripts/fuzz.sh)" OFF)
+if(RIGCAL_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -242,7 +242,7 @@ void readAsciiBody(const std::string& path, const std::string& bytes, const PcdH
     raw.z[point] = static_cast<float>(values[first[c.z]]);
     if (c.intensity >= 0) raw.intensity[point] = static_cast<float>(values[first[c.intensity]]);
     if (c.time >= 0) raw.time[point] = values[first[c.time]];
-    if (c.label >= 0) raw.label[point] = static_cast<std::int32_t>(values[first[c.label]]);
+    if (c.label >= 0) raw.label[point] = labelFromValue(values[first[c.label]], path, point);
     ++point;
   }
   if (point != h.points)
@@ -330,7 +330,7 @@ void readBinaryBody(const std::string& path, const std::string& bytes, const Pcd
   column(c.z, [&](std::size_t i, double v) { raw.z[i] = static_cast<float>(v); });
   column(c.intensity, [&](std::size_t i, double v) { raw.intensity[i] = static_cast<float>(v); });
   column(c.time, [&](std::size_t i, double v) { raw.time[i] = v; });
-  column(c.label, [&](std::size_t i, double v) { raw.label[i] = static_cast<std::int32_t>(v); });
+  column(c.label, [&](std::size_t i, double v) { raw.label[i] = labelFromValue(v, path, i); });
 }
 
 }  // namespace

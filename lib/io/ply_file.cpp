@@ -166,13 +166,14 @@ bool littleEndianHost() {
 struct Sink {
   RawCloud* raw;
   FieldChoice c;
+  const std::string* path;  // names the file in a bad plane_id error
   void store(std::size_t i, int prop, double v) const {
     if (prop == c.x) raw->x[i] = static_cast<float>(v);
     else if (prop == c.y) raw->y[i] = static_cast<float>(v);
     else if (prop == c.z) raw->z[i] = static_cast<float>(v);
     if (prop == c.intensity) raw->intensity[i] = static_cast<float>(v);
     if (prop == c.time) raw->time[i] = v;
-    if (prop == c.label) raw->label[i] = static_cast<std::int32_t>(v);
+    if (prop == c.label) raw->label[i] = labelFromValue(v, *path, i);
   }
 };
 
@@ -310,7 +311,7 @@ RawCloud readPlyBytes(const std::string& path, const std::string& bytes, const R
   if (c.intensity >= 0) raw.intensity.resize(raw.n);
   if (c.time >= 0) raw.time.resize(raw.n);
   if (c.label >= 0) raw.label.resize(raw.n);
-  const Sink sink{&raw, c};
+  const Sink sink{&raw, c, &path};
   if (h.format == "ascii")
     readAscii(path, bytes, h, vertex, sink);
   else

@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "io/error.h"
@@ -57,6 +58,14 @@ FieldChoice chooseFields(const std::vector<std::string>& names, const ReadOption
                      joined(names));
   }
   return c;
+}
+
+std::int32_t labelFromValue(double value, const std::string& path, std::size_t point) {
+  constexpr double kLo = std::numeric_limits<std::int32_t>::min(), kHi = std::numeric_limits<std::int32_t>::max();
+  if (!(value >= kLo && value <= kHi))  // also false for NaN
+    fail(path, "plane_id of point " + std::to_string(point) + " is " + std::to_string(value) +
+                   ": expected an integer in the int32 range");
+  return static_cast<std::int32_t>(value);
 }
 
 std::string readWholeFile(const std::string& path) {

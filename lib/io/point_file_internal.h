@@ -32,6 +32,11 @@ struct FieldChoice {
 FieldChoice chooseFields(const std::vector<std::string>& names, const ReadOptions& options,
                          const std::string& path);
 
+/// A plane_id value read as a number (ascii text, or an integer field) as int32. Throws
+/// Error(kData) naming `path` and the point when it is NaN/Inf or outside the int32 range (the
+/// cast would be undefined).
+std::int32_t labelFromValue(double value, const std::string& path, std::size_t point);
+
 /// The whole file as bytes. Throws Error(kData) when it cannot be opened or read.
 std::string readWholeFile(const std::string& path);
 
