@@ -46,6 +46,7 @@ NeesTable monteCarlo(int runs, const std::vector<PointNoiseModel>* models, doubl
     const RigState initial = test::perturbState(rig.truth, rng, 2.0, 0.1, 5.0, 0.2);
     RigProblemSettings settings;
     settings.noise_sigma_m.assign(K, sigma_m);
+    settings.num_threads = 2;  // results are identical for any thread count
     RigProblem problem(rig.features, M, K, settings);
     RigObjective objective(problem, initial);
     LmSettings lm;
