@@ -33,9 +33,10 @@ if ! command -v clang++ >/dev/null; then
 fi
 
 build=build-fuzz
+mkdir -p "$build"
 cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRIGCAL_FUZZ=ON >"$build.configure.log" 2>&1 ||
-  { cat "$build.configure.log"; exit 1; }
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRIGCAL_FUZZ=ON >"$build/configure.log" 2>&1 ||
+  { cat "$build/configure.log"; exit 1; }
 cmake --build "$build" --target fuzz_targets --parallel "$jobs_build"
 
 declare -A seeds=([fuzz_pcd_header]=pcd [fuzz_ply_header]=ply [fuzz_config]=config)
