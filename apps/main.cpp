@@ -11,6 +11,7 @@ Command registerSimulate(CLI::App& parent, int argc, char** argv);
 Command registerCalibrate(CLI::App& parent);
 Command registerReport(CLI::App& parent);
 Command registerRegress(CLI::App& parent);
+Command registerBench(CLI::App& parent);
 }  // namespace rigcal::app
 
 int main(int argc, char** argv) {
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   commands.push_back(rigcal::app::registerReport(app));
   commands.push_back(rigcal::app::registerSimulate(app, argc, argv));
   commands.push_back(rigcal::app::registerRegress(app));
+  commands.push_back(rigcal::app::registerBench(app));
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,63 @@
+// `rigcal bench --suite solver --quick --json` through the binary: one JSON object on stdout with
+// the documented top-level numbers, each finite (their values are the benchmark's, not checked).
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace {
+
+struct BenchRun {
+  int exit_code = -1;
+  std::string out;
+};
+
+BenchRun runBench(const std::string& args) {
+  const std::string cmd = std::string(RIGCAL_BINARY) + " bench " + args;
+  BenchRun r;
+  FILE* p = popen(cmd.c_str(), "r");  // stdout only: it must be JSON and nothing else
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+void expectFiniteNumber(const nlohmann::json& j, const std::string& key) {
+  ASSERT_TRUE(j.contains(key)) << key;
+  ASSERT_TRUE(j[key].is_number()) << key << " = " << j[key].dump();
+  EXPECT_TRUE(std::isfinite(j[key].get<double>())) << key;
+}
+
+TEST(BenchCli, SolverQuickJsonHasFiniteTopLevelNumbers) {
+  const BenchRun r = runBench("--suite solver --quick --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(r.out);  // throws (fails) unless exactly one JSON value
+  ASSERT_TRUE(j.is_object());
+  expectFiniteNumber(j, "speedup_vs_4point");
+  expectFiniteNumber(j, "speedup_vs_per_point");
+  for (const char* method : {"rigcal", "per_point", "4point"}) {
+    expectFiniteNumber(j, std::string("max_error_deg_") + method);
+    expectFiniteNumber(j, std::string("max_error_m_") + method);
+    ASSERT_TRUE(j["methods"].contains(method)) << method;
+    expectFiniteNumber(j["methods"][method], "max_error_deg");
+    expectFiniteNumber(j["methods"][method], "max_error_m");
+    expectFiniteNumber(j["methods"][method], "cpu_per_iteration_s");
+    EXPECT_TRUE(j["methods"][method]["iterations"].is_number_integer());
+  }
+  ASSERT_TRUE(j["scaling"].is_array());
+  EXPECT_FALSE(j["scaling"].empty());
+}
+
+TEST(BenchCli, UnknownSuiteIsAUsageError) {
+  const BenchRun r = runBench("--suite nosuch --quick --json 2>/dev/null");
+  EXPECT_EQ(r.exit_code, 1);
+}
+
+}  // namespace
