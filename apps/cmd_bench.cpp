@@ -30,8 +30,8 @@ bench::SolverSuiteSettings solverSettings(bool quick) {
   if (quick) {
     s.scene.keyframes = 8;
     s.scene.planes = 60;
-    s.scene.points_per_cluster = 12;
-    s.pair_repeats = 3;
+    s.scene.points_per_cluster = 16;
+    s.pair_repeats = 5;
     s.scaling_points = {10, 100, 1000, 10000};
     s.scaling_max_per_point = 1000;
   } else {
@@ -102,7 +102,7 @@ void printTable(const bench::SolverSuiteResult& r) {
   for (const auto& m : r.methods)
     std::printf("%-10s %6d %10.0f %16.3f %14.3f %14.5f %12.6f\n", m.name.c_str(), m.lm.iterations, m.points,
                 1e3 * m.cpu_per_iteration_s, m.total_cpu_s, m.errors.max_deg, m.errors.max_m);
-  std::printf("\npair by pair (one joint iteration at the start, alternating, median):\n");
+  std::printf("\npair by pair (one joint iteration at the start, alternating, median CPU time):\n");
   for (const auto& p : r.pairs)
     std::printf("  rigcal %.3f ms vs %s %.3f ms over %d repeats: speedup %.1fx\n", 1e3 * p.rigcal_median_s,
                 p.baseline.c_str(), 1e3 * p.baseline_median_s, p.repeats, p.speedup);
