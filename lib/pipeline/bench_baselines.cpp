@@ -8,6 +8,8 @@
 #include <cmath>
 #include <random>
 
+#include <time.h>
+
 #include "core/cost.h"
 #include "core/parallel.h"
 
@@ -19,6 +21,14 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// CPU time of the calling thread [s]: on a machine shared with other builds the wall clock
+// measures the load as much as the code; every method here runs on one thread.
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 int numCostEigenvalues(FeatureKind kind) { return kind == FeatureKind::kPlane ? 1 : 2; }
@@ -398,7 +408,7 @@ namespace {
 // the cost at the step. The same work for every method; only the J/H evaluation differs.
 template <typename Linearize, typename Cost>
 double timeIteration(const Linearize& linearize, const Cost& cost_after) {
-  const auto t0 = Clock::now();
+  const double t0 = threadCpuSeconds();
   double c = 0.0;
   Eigen::VectorXd J;
   Eigen::MatrixXd H;
@@ -408,7 +418,7 @@ double timeIteration(const Linearize& linearize, const Cost& cost_after) {
   const Eigen::VectorXd dx = A.ldlt().solve(-J);
   volatile double c_new = cost_after(dx);  // volatile: the evaluation is part of the iteration
   (void)c_new;
-  return secondsSince(t0);
+  return threadCpuSeconds() - t0;
 }
 
 double median(std::vector<double> v) {
@@ -425,8 +435,11 @@ MethodRun runMethod(const std::string& name, Objective& objective, const LmSetti
   r.name = name;
   r.points = points;
   const auto t0 = Clock::now();
+  const double c0 = threadCpuSeconds();
   r.lm = solveLm(objective, lm);
   r.total_s = secondsSince(t0);
+  r.total_cpu_s = threadCpuSeconds() - c0;
+  r.cpu_per_iteration_s = r.lm.iterations > 0 ? r.total_cpu_s / r.lm.iterations : 0.0;
   double sum = 0.0;
   for (double t : r.lm.iteration_time_s) sum += t;
   r.mean_iteration_s = r.lm.iteration_time_s.empty() ? 0.0 : sum / r.lm.iteration_time_s.size();
@@ -437,13 +450,13 @@ MethodRun runMethod(const std::string& name, Objective& objective, const LmSetti
 // Times f until at least min_s has passed; seconds per call.
 template <typename F>
 double timePerCall(const F& f, double min_s, int max_calls) {
-  const auto t0 = Clock::now();
+  const double t0 = threadCpuSeconds();
   int calls = 0;
   do {
     f();
     ++calls;
-  } while (secondsSince(t0) < min_s && calls < max_calls);
-  return secondsSince(t0) / calls;
+  } while (threadCpuSeconds() - t0 < min_s && calls < max_calls);
+  return (threadCpuSeconds() - t0) / calls;
 }
 
 }  // namespace

@@ -135,13 +135,15 @@ struct MethodRun {
   std::string name;            ///< "rigcal", "per_point", "4point"
   LmResult lm;
   double points = 0.0;         ///< points the method enumerates per iteration (rigcal: clusters' N)
-  double mean_iteration_s = 0.0;
-  double total_s = 0.0;
+  double mean_iteration_s = 0.0;     ///< wall time per LM iteration (solver's clock) [s]
+  double total_s = 0.0;              ///< wall time of the solve [s]
+  double total_cpu_s = 0.0;          ///< thread CPU time of the solve [s]
+  double cpu_per_iteration_s = 0.0;  ///< total_cpu_s / iterations [s]
   ExtrinsicErrors errors;
 };
 
 /// One joint iteration timed pair by pair: rigcal and the baseline alternately at the start state
-/// (linearise + damped solve + one cost evaluation), repeated; medians [s].
+/// (linearise + damped solve + one cost evaluation), repeated; medians of thread CPU time [s].
 struct PairTiming {
   std::string baseline;
   int repeats = 0;
@@ -150,7 +152,7 @@ struct PairTiming {
   double speedup = 0.0;        ///< baseline_median_s / rigcal_median_s
 };
 
-/// Time of one feature's J/H against points per feature N (BALM2 Fig. 9 g-i, first panel).
+/// CPU time of one feature's J/H against points per feature N (BALM2 Fig. 9 g-i, first panel).
 struct ScalingPoint {
   int points_per_feature = 0;
   int clusters = 0;
