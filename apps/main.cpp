@@ -12,6 +12,7 @@ Command registerCalibrate(CLI::App& parent);
 Command registerReport(CLI::App& parent);
 Command registerRegress(CLI::App& parent);
 Command registerBench(CLI::App& parent);
+Command registerCheck(CLI::App& parent);
 }  // namespace rigcal::app
 
 int main(int argc, char** argv) {
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   commands.push_back(rigcal::app::registerSimulate(app, argc, argv));
   commands.push_back(rigcal::app::registerRegress(app));
   commands.push_back(rigcal::app::registerBench(app));
+  commands.push_back(rigcal::app::registerCheck(app));
 
   try {
     app.parse(argc, argv);

@@ -9,9 +9,12 @@
 #include <sstream>
 
 #include "core/cost.h"
+#include "core/covariance_sandwich.h"
+#include "core/noise_estimate.h"
 #include "core/voxel/association.h"
 #include "io/error.h"
 #include "io/outputs.h"
+#include "pipeline/initial_guess.h"
 #include "io/report.h"
 #include "io/results_io.h"
 
@@ -101,18 +104,10 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   VoxelSettings vs = settings.association;
   vs.num_threads = settings.num_threads;
   vs.noise_models.clear();
+  // Initial extrinsics: the config's, or automatic (`auto`, static captures; initial_guess.h).
+  initial.T_B_L = initialExtrinsics(config, cap, settings.initial_guess, log);
   for (int k = 0; k < K; ++k) {
     const LidarSettings* ls = config.lidar(cap.lidars[k].name);
-    if (k == 0) {
-      initial.T_B_L.push_back(SE3::Identity());
-    } else if (ls && ls->initial_extrinsic) {
-      initial.T_B_L.push_back(*ls->initial_extrinsic);
-    } else {
-      throw Error(ErrorKind::kConfig, config.source_path,
-                  "lidars." + cap.lidars[k].name +
-                      ".initial_extrinsic: the automatic initial guess (auto) is not available in this "
-                      "version; give the CAD extrinsic {translation_m, rpy_deg}");
-    }
     PointNoiseModel model;
     if (ls && ls->noise) {
       model = PointNoiseModel{ls->noise->range_sigma_m, ls->noise->angle_sigma_deg * M_PI / 180.0};
@@ -176,16 +171,29 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   result.runtime.push_back({"association", t_assoc});
   result.runtime.push_back({"optimisation", since(t_opt) - t_assoc});
   const auto t_cov = Clock::now();
-  const ResidualStats res_after = RigProblem(final_features, M, K, ps).residuals(state);
-  // Noise not given: the per-lidar residual RMS (chi-square estimate) is the sigma.
-  for (int k = 0; k < K; ++k)
-    if (!noise_given[k] && res_after.points[k] > 0) sigma[k] = res_after.rms(k);
+  // Noise level per lidar: given, or the chi-square estimate from the residuals at the solution.
+  NoiseLevel noise;
+  {
+    RigProblem probe(final_features, M, K, ps);
+    probe.updateWeights(state);
+    NoiseLevelSettings ns;
+    for (int k = 0; k < K; ++k) ns.given_sigma_m.push_back(noise_given[k] ? sigma[k] : 0.0);
+    noise = estimateNoiseLevel(probe, state, ns);
+  }
+  sigma = noise.sigma_m;
   ps.noise_sigma_m = sigma;
   RigProblem problem(final_features, M, K, ps);
   problem.updateWeights(state);
+  const ResidualStats res_after = problem.residuals(state);
   result.thickness_after_m = featureThickness(problem, state);
   result.cost_final = problem.cost(state);
-  const Eigen::MatrixXd cov = covarianceFromInformation(laplaceInformation(problem, state), settings.covariance);
+  // Reported: the Laplace form 2 sigma^2 H^-1. The sandwich form (eq. 52, point noise only) is
+  // consistent in Monte Carlo (tests/slow/test_rig_nees.cpp) but on the sample sweep it is
+  // 4-7x too small (NEES 35-45 vs the 99% bound 16.8): there the error is dominated by the
+  // association (voxel cuts, trimming), not by point noise. It is kept alongside, not reported.
+  const Eigen::MatrixXd cov =
+      covarianceFromInformation(laplaceInformation(problem, state), settings.covariance);
+  const Eigen::MatrixXd cov_sandwich = sandwichCovariance(problem, state, settings.covariance);
 
   result.base_lidar = cap.lidars[0].name;
   result.keyframe_stamps_ns = cap.keyframe_stamps_ns;
@@ -208,13 +216,14 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
     lr.residual_rms_m_before = res_before.rms(k);
     lr.residual_rms_m = res_after.rms(k);
     lr.noise_sigma_m = sigma[k];
-    lr.noise_estimated = !noise_given[k];
+    lr.noise_estimated = noise.source[k] != NoiseLevelSource::kGiven;
     lr.features = res_after.features[k];
     lr.points = static_cast<std::int64_t>(res_after.points[k]);
     lr.scans = static_cast<int>(cap.lidars[k].scans.size());
     if (k > 0) {
       lr.covariance = marginalBlock(cov, problem.extrinsicIndex(k));
       lr.covariance_laplace = lr.covariance;
+      lr.covariance_sandwich = marginalBlock(cov_sandwich, problem.extrinsicIndex(k));
       lr.observability = analyseObservability(lr.covariance, settings.covariance);
       if (!lr.observability.ok) {
         degenerate = true;
@@ -258,7 +267,7 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   result.config_echo["threads"] = std::to_string(settings.num_threads);
   for (int k = 0; k < K; ++k)
     result.config_echo["noise." + cap.lidars[k].name] =
-        fmt(sigma[k]) + " m" + (noise_given[k] ? "" : " (estimated)");
+        fmt(sigma[k]) + " m (" + toString(noise.source[k]) + ")";
   return run;
 }
 

@@ -12,6 +12,7 @@
 #include "io/config.h"
 #include "io/merged_cloud.h"
 #include "pipeline/capture.h"
+#include "pipeline/initial_guess.h"
 
 namespace rigcal {
 
@@ -19,6 +20,7 @@ struct CalibrateSettings {
   ScheduleSettings schedule;           ///< rounds x stages, LM settings
   VoxelSettings association;           ///< voxel association (noise models filled from the config)
   CovarianceSettings covariance;       ///< observability limits
+  InitialGuessSettings initial_guess;  ///< automatic initial extrinsics (`auto`, static captures)
   int num_threads = 1;
 };
 

@@ -9,6 +9,7 @@
 #include "io/sweep_dir.h"
 #include "io/tum_poses.h"
 #include "pipeline/icp.h"
+#include "pipeline/initial_guess.h"
 #include "pipeline/keyframes.h"
 
 namespace rigcal {
@@ -38,39 +39,14 @@ std::vector<Scan> readAll(const Config& config, const LidarFiles& files, LidarCa
   return scans;
 }
 
-// Scan-to-map point-to-plane ICP over the base scans: T_W_B(0) = I, each next scan registered to
-// the map of the previous ones from the previous pose.
+// Scan-to-map point-to-plane ICP over the base scans (initial_guess.h, shared with the per-lidar
+// odometry of the automatic initial guess): T_W_B(0) = I, each next scan registered to the map of
+// the previous ones.
 std::vector<SE3> icpTrajectory(const std::vector<Scan>& scans, const LogFn& log) {
-  std::vector<SE3> T_W_B = {SE3::Identity()};
-  IcpSettings s;
-  s.method = IcpMethod::kPointToPlane;
-  s.max_correspondence_distance_m = 1.0;
-  s.gate_rmse_factor = 3.0;
-  s.min_correspondence_distance_m = 0.1;
-  s.source_voxel_m = 0.1;
-  s.max_iterations = 50;
-  const double map_voxel_m = 0.1;
-  Eigen::Matrix3Xf map = voxelDownsample(scans[0].points, map_voxel_m);
-  for (std::size_t i = 1; i < scans.size(); ++i) {
-    const IcpTarget target(map, true, s.normal_neighbors);
-    // Constant-velocity prediction: the last step repeated (turntables and loops move evenly).
-    const SE3 guess = i >= 2 ? T_W_B[i - 1] * (T_W_B[i - 2].inverse() * T_W_B[i - 1]) : T_W_B.back();
-    const IcpResult r = icp(scans[i].points, target, guess, s);
-    if (r.status == IcpStatus::kTooFewCorrespondences || r.status == IcpStatus::kSolverFailure ||
-        r.status == IcpStatus::kInvalidInput)
-      throw Error(ErrorKind::kData, "initial base trajectory: ICP of base scan " + std::to_string(i) +
-                                        " to the map failed (" + toString(r.status) + ": " + r.message +
-                                        "); provide poses.txt in the sweep directory");
-    T_W_B.push_back(r.T_target_source);
-    const Eigen::Matrix3Xf moved = (r.T_target_source.cast<float>() * scans[i].points);
-    Eigen::Matrix3Xf merged(3, map.cols() + moved.cols());
-    merged << map, moved;
-    map = voxelDownsample(merged, map_voxel_m);
-    if (log && (i % 8 == 0 || i + 1 == scans.size()))
-      log("initial trajectory: " + std::to_string(i + 1) + "/" + std::to_string(scans.size()) +
-          " base scans registered (rmse " + std::to_string(r.rmse_m * 1000.0).substr(0, 5) + " mm)");
-  }
-  return T_W_B;
+  const OdometryResult r = scanToMapOdometry(scans, OdometrySettings{}, log, "initial trajectory");
+  if (!r.ok)
+    throw Error(ErrorKind::kData, "initial base trajectory: " + r.message + "; provide poses.txt in the sweep directory");
+  return r.T_0_i;
 }
 
 }  // namespace

@@ -1,0 +1,75 @@
+// rigcal check: before a long run, can this capture be calibrated? Thin: loads the config, runs
+// lib/pipeline's checkCapture, prints the per-lidar table and the verdict; exit 0 sufficient,
+// 3 not sufficient (the reasons in words), 1 usage/config error, 2 input data error.
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <memory>
+#include <thread>
+
+#include "commands.h"
+#include "io/config.h"
+#include "io/error.h"
+#include "pipeline/check.h"
+
+namespace rigcal::app {
+
+namespace {
+
+struct CheckOptions {
+  std::string config;
+  std::string data;
+  int threads = 0;
+  bool quiet = false;
+  double min_rotation_deg = CheckSettings{}.min_rotation_deg;
+};
+
+int runCheck(const CheckOptions& o) {
+  spdlog::set_pattern("%v");
+  spdlog::set_level(o.quiet ? spdlog::level::warn : spdlog::level::info);
+  try {
+    Config config = loadConfig(o.config);
+    if (!o.data.empty()) config.data_dir = o.data;
+    CheckSettings settings;
+    settings.min_rotation_deg = o.min_rotation_deg;
+    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    settings.num_threads = o.threads > 0 ? o.threads : (config.threads > 0 ? config.threads : hw);
+    const CheckReport r = checkCapture(config, settings, [](const std::string& m) { spdlog::info("  {}", m); });
+    // The verdict is the command's output: printed even with --quiet.
+    spdlog::warn("\n{}", formatCheckReport(r));
+    return r.sufficient ? kOk : kUntrustworthy;
+  } catch (const Error& e) {
+    spdlog::error("error: {}", e.what());
+    return exitCodeFor(e.kind());
+  } catch (const std::exception& e) {
+    spdlog::error("error: {}", e.what());
+    return kData;
+  }
+}
+
+}  // namespace
+
+Command registerCheck(CLI::App& parent) {
+  auto o = std::make_shared<CheckOptions>();
+  CLI::App* app = parent.add_subcommand(
+      "check",
+      "Check a capture before calibrating: per lidar the scans, points, rotation covered by the base\n"
+      "trajectory, plane features found at the initial guess and shared with the base lidar, and the\n"
+      "predicted 1-sigma of each extrinsic (Laplace information at the initial guess). Nothing is\n"
+      "optimised and nothing is written.\n\n"
+      "Exit codes: 0 sufficient, 1 usage or config error, 2 input data error,\n"
+      "            3 not sufficient (the reasons are printed).");
+  app->add_option("--config", o->config, "calibration config YAML (see configs/default.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app->add_option("--data", o->data, "sweep directory (overrides the config's `data`)");
+  app->add_option("--threads", o->threads, "worker threads (0: config `threads`, else all cores)")
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--min-rotation-deg", o->min_rotation_deg,
+                  "sweep captures: least rotation of the base trajectory about some axis [deg]")
+      ->capture_default_str();
+  app->add_flag("--quiet", o->quiet, "print only the verdict, warnings and errors");
+  return Command{app, [o]() { return runCheck(*o); }};
+}
+
+}  // namespace rigcal::app
