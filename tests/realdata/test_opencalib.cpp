@@ -1,0 +1,145 @@
+// ctest-labels: slow
+// Static real data (issue 7 "What it must show"): the three opencalib-3lidar scenes (Pandar64 top,
+// two Pandar QT64 left/right tilted ~45 deg), one synchronised frame per lidar, starting from each
+// scene's initial_extrinsic.txt (roll = pitch = 0: tens of degrees off). For each scene: the
+// automatic initial guess (static rotation search + ICP) for left and right lies within
+// 3 deg / 0.15 m of what `rigcal calibrate` then converges to, and the three scenes' final
+// calibrations agree within 0.3 deg / 3 cm. The capture is a temporary sweep directory of
+// symlinks to the shared files (nothing is copied into the repository).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <map>
+#include <regex>
+#include <sstream>
+
+#include "io/config.h"
+#include "io/results_io.h"
+#include "pipeline/capture.h"
+#include "pipeline/initial_guess.h"
+
+using namespace rigcal;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kData = fs::path(RIGCAL_SHARED_DATA_DIR) / "opencalib-3lidar";
+
+int run(const std::string& args, const std::string& log) {
+  const int rc = std::system((std::string(RIGCAL_BINARY) + " " + args + " > " + log + " 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+
+// initial_extrinsic.txt: "device_id: k" then "(Roll,Pitch,Yaw,tx,ty,tz): r p y tx ty tz" (deg, m).
+std::map<int, std::vector<double>> readInitial(const fs::path& file) {
+  std::map<int, std::vector<double>> out;
+  std::istringstream in(slurp(file.string()));
+  std::string line;
+  int id = -1;
+  while (std::getline(in, line)) {
+    if (line.rfind("device_id:", 0) == 0) id = std::stoi(line.substr(10));
+    const auto colon = line.find("):");
+    if (colon != std::string::npos && id >= 0) {
+      std::istringstream v(line.substr(colon + 2));
+      std::vector<double> x(6);
+      for (auto& e : x) v >> e;
+      out[id] = x;
+    }
+  }
+  return out;
+}
+
+fs::path findCloud(const fs::path& scene, const std::string& prefix) {
+  for (const auto& e : fs::directory_iterator(scene))
+    if (e.path().extension() == ".pcd" && e.path().filename().string().rfind(prefix, 0) == 0) return e.path();
+  return {};
+}
+
+struct SceneResult {
+  std::map<std::string, SE3> initial_guess, final_calibration;
+  int exit_code = -1;
+};
+
+SceneResult runScene(const std::string& scene, const fs::path& work) {
+  SceneResult r;
+  const fs::path dir = kData / scene;
+  const auto init = readInitial(dir / "initial_extrinsic.txt");
+  const std::vector<std::string> names = {"top", "left", "right"};
+  std::ostringstream cfg;
+  cfg << "data: sweep/\nbase_lidar: top\nlidars:\n";
+  for (int k = 0; k < 3; ++k) {
+    fs::create_directories(work / "sweep" / names[k]);
+    fs::create_symlink(findCloud(dir, names[k]), work / "sweep" / names[k] / "1000000000.pcd");
+    cfg << "  " << names[k] << ":\n    min_range_m: 2.0\n";
+    if (k > 0) {
+      const auto& x = init.at(k);
+      cfg << "    initial_extrinsic: {translation_m: [" << x[3] << ", " << x[4] << ", " << x[5] << "], rpy_deg: ["
+          << x[0] << ", " << x[1] << ", " << x[2] << "]}\n";
+    }
+  }
+  cfg << "capture: {mode: static, time_field: none}\n";
+  std::ofstream(work / "config.yaml") << cfg.str();
+
+  const Config config = loadConfig((work / "config.yaml").string());
+  const Capture cap = readCapture(config, 2);
+  std::vector<LidarInitialGuess> details;
+  const std::vector<SE3> X = initialExtrinsics(config, cap, InitialGuessSettings{}, {}, &details);
+  for (std::size_t k = 1; k < cap.lidars.size(); ++k) r.initial_guess[cap.lidars[k].name] = X[k];
+  const std::string out = (work / "out").string();
+  r.exit_code = run("calibrate --config " + (work / "config.yaml").string() + " --out " + out, out + ".log");
+  if (fs::exists(out + "/results.yaml")) {
+    const CalibrationResult res = io::readResults(out + "/results.yaml");
+    for (const auto& l : res.lidars) r.final_calibration[l.name] = l.T_base_lidar;
+  } else {
+    std::cout << slurp(out + ".log");
+  }
+  return r;
+}
+
+}  // namespace
+
+// NOT YET RUN: disabled until measured (see docs/initial-guess.md).
+TEST(OpenCalibStatic, DISABLED_InitialGuessReachesFinalAndScenesAgree) {
+  if (!fs::exists(kData)) GTEST_SKIP() << kData << " not found";
+  const fs::path work = fs::temp_directory_path() / ("rigcal_opencalib_" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  std::map<std::string, SceneResult> results;
+  for (const std::string scene : {"0001", "0002", "0003"}) {
+    results[scene] = runScene(scene, work / scene);
+    const SceneResult& r = results[scene];
+    EXPECT_EQ(r.exit_code, 0) << scene;
+    for (const std::string name : {"left", "right"}) {
+      ASSERT_TRUE(r.final_calibration.count(name)) << scene << " " << name;
+      const SE3& g = r.initial_guess.at(name);
+      const SE3& f = r.final_calibration.at(name);
+      const Vec3 rpy = rpyFromRotation(f.linear()) * 180 / M_PI;
+      std::cout << scene << " " << name << ": final t = " << f.translation().transpose() << " m, rpy = " << rpy.transpose()
+                << " deg; initial guess off by " << rotationDistance(g, f) * 180 / M_PI << " deg / "
+                << translationDistance(g, f) * 1000 << " mm\n";
+      EXPECT_LT(rotationDistance(g, f) * 180 / M_PI, 3.0) << scene << " " << name;
+      EXPECT_LT(translationDistance(g, f), 0.15) << scene << " " << name;
+    }
+  }
+  for (const std::string name : {"left", "right"}) {
+    for (const auto& [a, ra] : results)
+      for (const auto& [b, rb] : results) {
+        if (a >= b) continue;
+        const SE3& fa = ra.final_calibration.at(name);
+        const SE3& fb = rb.final_calibration.at(name);
+        std::cout << name << " " << a << " vs " << b << ": " << rotationDistance(fa, fb) * 180 / M_PI << " deg / "
+                  << translationDistance(fa, fb) * 1000 << " mm\n";
+        EXPECT_LT(rotationDistance(fa, fb) * 180 / M_PI, 0.3) << name << " " << a << " " << b;
+        EXPECT_LT(translationDistance(fa, fb), 0.03) << name << " " << a << " " << b;
+      }
+  }
+  fs::remove_all(work);
+}
