@@ -9,6 +9,7 @@
 #include <cstdlib>
 
 #include "core/voxel/association.h"
+#include "io/nearest_neighbors.h"
 #include "sim/simulator.h"
 
 using namespace rigcal;
@@ -94,6 +95,28 @@ void BM_AssociateReusedGrid(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(sweep.points));
 }
 BENCHMARK(BM_AssociateReusedGrid)->ArgNames({"threads"})->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The baseline an ICP-based calibrator pays per iteration: a k-d tree (PCL KdTreeFLANN) over the
+// same world points, and the 5 nearest neighbours of each point. Same points/s units, so the
+// ratio to BM_AssociateFresh is read off items_per_second.
+void BM_KdTreeBuildAndQuery5(benchmark::State& state) {
+  const SampleSweep& sweep = sampleSweep();
+  Eigen::Matrix3Xf world(3, static_cast<Eigen::Index>(sweep.points));
+  Eigen::Index c = 0;
+  for (const ScanRef& ref : sweep.input.scans) {
+    const Eigen::Isometry3f G = (sweep.input.T_W_B[ref.keyframe] * sweep.input.T_B_L[ref.lidar]).cast<float>();
+    for (Eigen::Index i = 0; i < ref.scan->points.cols(); ++i) world.col(c++) = G * ref.scan->points.col(i);
+  }
+  double checksum = 0.0;
+  for (auto _ : state) {
+    const NearestNeighbors tree(world);
+    for (Eigen::Index i = 0; i < world.cols(); ++i)
+      checksum += tree.knn(world.col(i).cast<double>(), 5).back().squared_distance;
+    benchmark::DoNotOptimize(checksum);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(sweep.points));
+}
+BENCHMARK(BM_KdTreeBuildAndQuery5)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
 }  // namespace
 
