@@ -4,6 +4,8 @@
 // files parse with a YAML and a JSON library; a failing later run leaves the earlier OUT alone.
 #include <gtest/gtest.h>
 
+#include "support/cli.h"
+
 #include <nlohmann/json.hpp>
 
 #include <cstdlib>
@@ -16,21 +18,14 @@
 
 using namespace rigcal;
 namespace fs = std::filesystem;
+using rigcal::test::run;
+using rigcal::test::slurp;
 
 namespace {
 
 const std::string kSample = std::string(RIGCAL_SOURCE_DIR) + "/sample_data";
 constexpr double kChi2_99_6dof = 16.812;
 
-int run(const std::string& args, const std::string& log) {
-  const int rc = std::system((std::string(RIGCAL_BINARY) + " " + args + " > " + log + " 2>&1").c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  return {std::istreambuf_iterator<char>(f), {}};
-}
 
 }  // namespace
 

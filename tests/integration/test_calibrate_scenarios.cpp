@@ -3,6 +3,8 @@
 // reported degenerate with exit code 3 and its files still written.
 #include <gtest/gtest.h>
 
+#include "support/cli.h"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,28 +15,12 @@
 
 using namespace rigcal;
 namespace fs = std::filesystem;
+using rigcal::test::run;
+using rigcal::test::slurp;
+using rigcal::test::TempDir;
 
 namespace {
 
-int run(const std::string& args, const std::string& log) {
-  const int rc = std::system((std::string(RIGCAL_BINARY) + " " + args + " > " + log + " 2>&1").c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  return {std::istreambuf_iterator<char>(f), {}};
-}
-
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name)
-      : path(fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
 
 }  // namespace
 
