@@ -34,8 +34,10 @@ fi
 
 build=build-fuzz
 mkdir -p "$build"
+# Warnings gate the gcc build (scripts/build.sh, -Werror in CI); this instrumented clang build only
+# hunts crashes, so clang's different warning set does not fail it.
 cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRIGCAL_FUZZ=ON >"$build/configure.log" 2>&1 ||
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRIGCAL_FUZZ=ON -DRIGCAL_WERROR=OFF -DRIGCAL_BUILD_TESTS=ON >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log"; exit 1; }
 cmake --build "$build" --target fuzz_targets --parallel "$jobs_build"
 
