@@ -1,7 +1,7 @@
 include(GoogleTest)
 
 # Every tests/<label>/test_<name>.cpp is one test executable, its tests labelled <label>
-# (unit, integration, realdata, slow). A test file may add labels with a line
+# (unit, integration, realdata, slow). A test file may replace its label with a line
 # `// ctest-labels: slow` near the top.
 set(RIGCAL_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "shared real point clouds")
 
@@ -28,7 +28,11 @@ foreach(label unit integration realdata slow)
       list(APPEND _labels ${_extra})
     endif()
     add_dependencies(${name} rigcal)
-    gtest_discover_tests(${name} PROPERTIES LABELS "${_labels}" DISCOVERY_TIMEOUT 60)
+    # gtest_discover_tests writes PROPERTIES unquoted into its generated script, where a list
+    # of labels would become stray property names (and the whole file's tests vanish), so a test
+    # carries one label: the folder's, or the one its `ctest-labels` line names (e.g. slow).
+    list(GET _labels -1 _label)
+    gtest_discover_tests(${name} PROPERTIES LABELS ${_label} DISCOVERY_TIMEOUT 60)
   endforeach()
 endforeach()
 
