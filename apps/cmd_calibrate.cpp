@@ -29,7 +29,7 @@ int runCalibrate(const CalibrateOptions& o) {
   spdlog::set_pattern("%v");
   spdlog::set_level(o.quiet ? spdlog::level::warn : spdlog::level::from_str(o.log_level));
   const auto t0 = std::chrono::steady_clock::now();
-  try {
+  {
     Config config = loadConfig(o.config);
     if (!o.data.empty()) config.data_dir = o.data;
     CalibrateSettings settings;
@@ -53,12 +53,6 @@ int runCalibrate(const CalibrateOptions& o) {
     spdlog::info("\nfiles written:");
     for (const auto& f : files) spdlog::info("  {}", f);
     return r.status == CalibrationStatus::kOk ? kOk : kUntrustworthy;
-  } catch (const Error& e) {
-    spdlog::error("error: {}", e.what());
-    return exitCodeFor(e.kind());
-  } catch (const std::exception& e) {
-    spdlog::error("error: {}", e.what());
-    return kData;
   }
 }
 
@@ -100,13 +94,8 @@ Command registerReport(CLI::App& parent) {
   app->add_option("--config", o->config, "config to read the data with (default: the one recorded)");
   return Command{app, [o]() {
                    spdlog::set_pattern("%v");
-                   try {
-                     for (const auto& f : rebuildReport(o->out, o->config)) spdlog::info("wrote {}", f);
-                     return static_cast<int>(kOk);
-                   } catch (const Error& e) {
-                     spdlog::error("error: {}", e.what());
-                     return exitCodeFor(e.kind());
-                   }
+                   for (const auto& f : rebuildReport(o->out, o->config)) spdlog::info("wrote {}", f);
+                   return static_cast<int>(kOk);
                  }};
 }
 

@@ -27,7 +27,7 @@ struct CheckOptions {
 int runCheck(const CheckOptions& o) {
   spdlog::set_pattern("%v");
   spdlog::set_level(o.quiet ? spdlog::level::warn : spdlog::level::info);
-  try {
+  {
     Config config = loadConfig(o.config);
     if (!o.data.empty()) config.data_dir = o.data;
     CheckSettings settings;
@@ -38,12 +38,6 @@ int runCheck(const CheckOptions& o) {
     // The verdict is the command's output: printed even with --quiet.
     spdlog::warn("\n{}", formatCheckReport(r));
     return r.sufficient ? kOk : kUntrustworthy;
-  } catch (const Error& e) {
-    spdlog::error("error: {}", e.what());
-    return exitCodeFor(e.kind());
-  } catch (const std::exception& e) {
-    spdlog::error("error: {}", e.what());
-    return kData;
   }
 }
 

@@ -3,7 +3,10 @@
 #include <iostream>
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
 #include "commands.h"
+#include "io/error.h"
 #include "rigcal_version.h"
 
 namespace rigcal::app {
@@ -38,8 +41,19 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : rigcal::app::kUsage;
   }
+  // Every command's errors map to exit codes here, once: rigcal::Error by its kind (1 usage or
+  // config, 2 input data), anything else as an input data error.
   for (const auto& c : commands) {
-    if (c.app->parsed()) return c.run();
+    if (!c.app->parsed()) continue;
+    try {
+      return c.run();
+    } catch (const rigcal::Error& e) {
+      spdlog::error("error: {}", e.what());
+      return rigcal::exitCodeFor(e.kind());
+    } catch (const std::exception& e) {
+      spdlog::error("error: {}", e.what());
+      return rigcal::app::kData;
+    }
   }
   std::cout << app.help();
   return rigcal::app::kOk;
