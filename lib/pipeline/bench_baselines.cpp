@@ -6,12 +6,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <random>
 
 #include <time.h>
 
 #include "core/cost.h"
 #include "core/parallel.h"
+#include "pipeline/bench_solver.h"
 
 namespace rigcal::bench {
 
@@ -461,34 +463,125 @@ double timePerCall(const F& f, double min_s, int max_calls) {
 
 }  // namespace
 
+double sumSquaredPoints(const PointFeatures& features) {
+  double sum = 0.0;
+  for (const auto& f : features) {
+    double n = 0.0;
+    for (const auto& o : f.observations) n += static_cast<double>(o.points_L.cols());
+    sum += n * n;
+  }
+  return sum;
+}
+
+namespace {
+
+RigProblemSettings plainRigSettings() {
+  RigProblemSettings rs;
+  rs.robust.kernel = RobustKernel::kNone;  // the baselines have no robust weights either
+  return rs;
+}
+
+// Median CPU time of one joint iteration of the problem at the state [s].
+template <typename Problem>
+double medianIteration(const Problem& problem, const RigState& state, int repeats) {
+  std::vector<double> t;
+  for (int r = 0; r < std::max(1, repeats); ++r)
+    t.push_back(timeIteration([&](double* c, Eigen::VectorXd* J, Eigen::MatrixXd* H) { problem.linearize(state, c, J, H); },
+                              [&](const Eigen::VectorXd& dx) { return problem.cost(problem.plus(state, dx)); }));
+  return median(t);
+}
+
+SizeScalingPoint sizeScalingPoint(const BenchSceneSpec& spec, const SolverSuiteSettings& settings) {
+  SizeScalingPoint sp;
+  sp.keyframes = spec.keyframes;
+  sp.planes = spec.planes;
+  const BenchScene scene = makeBenchScene(spec);
+  const Features clusters = clusterFeatures(scene.features);
+  const PointFeatures four = reduceToAveragedPoints(scene.features, 4);
+  sp.features = static_cast<int>(clusters.size());
+  sp.points = countPoints(scene.features);
+  RigProblem rig(clusters, spec.keyframes, spec.lidars, plainRigSettings());
+  sp.parameters = rig.numParameters();
+  sp.rigcal_s = medianIteration(rig, scene.start, 3);
+  if (sumSquaredPoints(scene.features) <= settings.scaling_max_pairs) {
+    const PerPointRigProblem p(scene.features, spec.keyframes, spec.lidars);
+    sp.per_point_s = medianIteration(p, scene.start, 1);
+  }
+  if (sumSquaredPoints(four) <= settings.scaling_max_pairs) {
+    const PerPointRigProblem p(four, spec.keyframes, spec.lidars);
+    sp.four_point_s = medianIteration(p, scene.start, 1);
+  }
+  if (settings.plane_adjustment && sp.points <= settings.scaling_max_plane_points) {
+    PlaneAdjustment pa(scene.features, scene.start, spec.keyframes, spec.lidars);
+    sp.plane_adjustment_s = pa.timeOneIteration();
+  }
+  return sp;
+}
+
+}  // namespace
+
 SolverSuiteResult runSolverSuite(const SolverSuiteSettings& settings) {
   const auto t_suite = Clock::now();
   SolverSuiteResult res;
   res.scene = settings.scene;
-  const BenchScene scene = makeBenchScene(settings.scene);
-  const int M = settings.scene.keyframes, K = settings.scene.lidars;
+  BenchScene scene;
+  if (!settings.sample_config.empty()) {
+    SampleSceneSettings ss;
+    ss.config_path = settings.sample_config;
+    ss.ground_truth_path = settings.sample_ground_truth;
+    ss.association_round = settings.sample_association_round;
+    ss.num_threads = settings.num_threads;
+    SampleSceneInfo info;
+    scene = makeSampleScene(ss, &info);
+    res.scene_name = "sample_sweep";
+    res.scene.keyframes = info.keyframes;
+    res.scene.lidars = info.lidars;
+    res.scene.points_per_cluster = 0;
+    res.scene.planes = 0;
+    res.scene.noise_m = info.noise_sigma_m.empty() ? 0.0 : info.noise_sigma_m.back();
+    res.lidar_names = info.lidar_names;
+  } else {
+    scene = makeBenchScene(settings.scene);
+    res.scene_name = "synthetic";
+  }
+  res.scene_build_s = secondsSince(t_suite);
+  {
+    const ExtrinsicErrors e = extrinsicErrors(scene.start, scene.truth);
+    res.start_max_error_deg = e.max_deg;
+    res.start_max_error_m = e.max_m;
+  }
+  const int M = res.scene.keyframes, K = res.scene.lidars;
   const Features clusters = clusterFeatures(scene.features);
   const PointFeatures four = reduceToAveragedPoints(scene.features, 4);
   res.features = static_cast<int>(clusters.size());
+  res.points = countPoints(scene.features);
+  res.sum_sq_points = sumSquaredPoints(scene.features);
 
-  RigProblemSettings rs;
-  rs.robust.kernel = RobustKernel::kNone;  // the baselines have no robust weights either
-  RigProblem rig(clusters, M, K, rs);
+  RigProblem rig(clusters, M, K, plainRigSettings());
   const PerPointRigProblem per_point(scene.features, M, K);
   const PerPointRigProblem four_point(four, M, K);
   res.parameters = rig.numParameters();
 
   {
     RigObjective obj(rig, scene.start);
-    res.methods.push_back(runMethod("rigcal", obj, settings.lm, scene.truth, countPoints(scene.features)));
+    res.methods.push_back(runMethod("rigcal", obj, settings.lm, scene.truth, res.points));
   }
-  {
+  if (res.sum_sq_points <= settings.per_point_solve_max_pairs) {
     PerPointObjective obj(per_point, scene.start);
-    res.methods.push_back(runMethod("per_point", obj, settings.lm, scene.truth, countPoints(scene.features)));
+    res.methods.push_back(runMethod("per_point", obj, settings.lm, scene.truth, res.points));
+  } else {
+    res.skipped.push_back("per_point full solve: sum N_f^2 = " + std::to_string(res.sum_sq_points) +
+                          " over the budget " + std::to_string(settings.per_point_solve_max_pairs) +
+                          " (its J/H equal rigcal's, tests/unit/test_bench_baselines.cpp; pair timing run)");
   }
   {
     PerPointObjective obj(four_point, scene.start);
     res.methods.push_back(runMethod("4point", obj, settings.lm, scene.truth, countPoints(four)));
+  }
+  std::unique_ptr<PlaneAdjustment> plane;
+  if (settings.plane_adjustment) {
+    plane = std::make_unique<PlaneAdjustment>(scene.features, scene.start, M, K);
+    res.methods.push_back(plane->solve(scene.truth));
   }
 
   // Pair by pair: rigcal and the baseline alternately at the same start state.
@@ -496,12 +589,13 @@ SolverSuiteResult runSolverSuite(const SolverSuiteSettings& settings) {
     rig.linearize(scene.start, c, J, H);
   };
   const auto rig_cost = [&](const Eigen::VectorXd& dx) { return rig.cost(rig.plus(scene.start, dx)); };
+  const bool per_point_heavy = res.sum_sq_points > settings.per_point_solve_max_pairs;
   const std::pair<const char*, const PerPointRigProblem*> baselines[] = {{"per_point", &per_point},
                                                                           {"4point", &four_point}};
   for (const auto& [name, problem] : baselines) {
     PairTiming p;
     p.baseline = name;
-    p.repeats = std::max(1, settings.pair_repeats);
+    p.repeats = std::max(1, (problem == &per_point && per_point_heavy) ? 1 : settings.pair_repeats);
     std::vector<double> t_rig, t_base;
     const auto base_lin = [&](double* c, Eigen::VectorXd* J, Eigen::MatrixXd* H) {
       problem->linearize(scene.start, c, J, H);
@@ -518,6 +612,21 @@ SolverSuiteResult runSolverSuite(const SolverSuiteSettings& settings) {
     p.speedup = p.rigcal_median_s > 0.0 ? p.baseline_median_s / p.rigcal_median_s : 0.0;
     res.pairs.push_back(p);
   }
+  if (plane) {
+    PairTiming p;
+    p.baseline = "plane_adjustment";
+    p.repeats = std::max(1, settings.pair_repeats);
+    std::vector<double> t_rig, t_base;
+    for (int r = 0; r < p.repeats; ++r) {
+      t_rig.push_back(timeIteration(rig_lin, rig_cost));
+      t_base.push_back(plane->timeOneIteration());
+    }
+    p.rigcal_median_s = median(t_rig);
+    p.baseline_median_s = median(t_base);
+    p.speedup = p.rigcal_median_s > 0.0 ? p.baseline_median_s / p.rigcal_median_s : 0.0;
+    res.pairs.push_back(p);
+  }
+  plane.reset();
 
   // Scaling: one plane seen by V clusters, N points in all (BALM2 Fig. 9 g).
   for (int n_total : settings.scaling_points) {
@@ -542,6 +651,17 @@ SolverSuiteResult runSolverSuite(const SolverSuiteSettings& settings) {
       sp.per_point_s =
           timePerCall([&] { sink = sink + perPointFeatureDerivatives(FeatureKind::kPlane, pts).cost; }, 0.05, 1000);
     res.scaling.push_back(sp);
+  }
+  // Scaling against keyframes and features (BALM2 Fig. 9 h, i): one joint iteration each.
+  for (int m : settings.scaling_keyframes) {
+    BenchSceneSpec spec = settings.scaling_size_scene;
+    spec.keyframes = m;
+    res.scaling_keyframes.push_back(sizeScalingPoint(spec, settings));
+  }
+  for (int f : settings.scaling_planes) {
+    BenchSceneSpec spec = settings.scaling_size_scene;
+    spec.planes = f;
+    res.scaling_planes.push_back(sizeScalingPoint(spec, settings));
   }
   res.total_s = secondsSince(t_suite);
   return res;

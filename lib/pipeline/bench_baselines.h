@@ -160,24 +160,59 @@ struct ScalingPoint {
   double per_point_s = -1.0;   ///< -1 when skipped (too slow for the budget)
 };
 
+/// Time of one joint iteration (linearise + damped solve + one cost) of each method on a
+/// synthetic scene of the given size (BALM2 Fig. 9 h, i). -1: skipped (over the budget).
+struct SizeScalingPoint {
+  int keyframes = 0;
+  int planes = 0;                ///< planes generated [-]
+  int features = 0;              ///< of them seen by >= 2 scans [-]
+  double points = 0.0;           ///< raw points [-]
+  int parameters = 0;
+  double rigcal_s = -1.0, per_point_s = -1.0, four_point_s = -1.0, plane_adjustment_s = -1.0;  ///< CPU [s]
+};
+
 struct SolverSuiteSettings {
-  BenchSceneSpec scene;
+  BenchSceneSpec scene;                 ///< the synthetic scene (when sample_config is empty)
+  /// The sample sweep as the scene instead (bench_solver.h makeSampleScene): config and truth.
+  std::string sample_config, sample_ground_truth;
+  int sample_association_round = 0;     ///< voxel schedule round of the one association [-]
+  int num_threads = 1;                  ///< reading + association only; every solve is 1 thread
   LmSettings lm;
   int pair_repeats = 5;                 ///< alternating timings per pair [-]
+  bool plane_adjustment = true;         ///< run the Ceres plane-adjustment baseline
+  /// The per-point baseline's full solve is skipped when sum over features of N_f^2 (its O(N^2)
+  /// Hessian work per iteration) exceeds this; its pair timing still runs [-].
+  double per_point_solve_max_pairs = 2e9;
   std::vector<int> scaling_points = {10, 100, 1000, 10000};
   int scaling_clusters = 8;             ///< V of the scaling feature [-]
   int scaling_max_per_point = 10000;    ///< largest N the per-point baseline is timed at [-]
+  std::vector<int> scaling_keyframes = {10, 20, 40, 80, 160};  ///< at scaling_size_scene's planes
+  std::vector<int> scaling_planes = {10, 20, 40, 80, 160, 320, 640};  ///< at its keyframes
+  BenchSceneSpec scaling_size_scene;    ///< base scene of the keyframe / feature scaling
+  double scaling_max_pairs = 1e8;       ///< per-point / 4-point timed only below this sum N_f^2 [-]
+  double scaling_max_plane_points = 1e6;  ///< plane adjustment timed only below this many points [-]
 };
 
 struct SolverSuiteResult {
-  BenchSceneSpec scene;
+  std::string scene_name;               ///< "synthetic" or "sample_sweep"
+  BenchSceneSpec scene;                 ///< the synthetic spec (keyframes, lidars set for both)
   int parameters = 0;
   int features = 0;
-  std::vector<MethodRun> methods;       ///< rigcal, per_point, 4point
-  std::vector<PairTiming> pairs;        ///< per_point, 4point
+  double points = 0.0;                  ///< raw associated points [-]
+  double sum_sq_points = 0.0;           ///< sum over features of N_f^2 [-]
+  std::vector<std::string> lidar_names; ///< sample sweep: base first
+  double start_max_error_deg = 0.0, start_max_error_m = 0.0;
+  double scene_build_s = 0.0;           ///< read + association (sample) or generation [s]
+  std::vector<MethodRun> methods;       ///< rigcal, per_point (unless skipped), 4point, plane_adjustment
+  std::vector<std::string> skipped;     ///< what was not run and why
+  std::vector<PairTiming> pairs;        ///< per_point, 4point, plane_adjustment
   std::vector<ScalingPoint> scaling;
+  std::vector<SizeScalingPoint> scaling_keyframes, scaling_planes;
   double total_s = 0.0;
 };
+
+/// sum over features of N_f^2: the per-point Hessian's work per iteration up to a constant [-].
+double sumSquaredPoints(const PointFeatures& features);
 
 SolverSuiteResult runSolverSuite(const SolverSuiteSettings& settings);
 

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -36,13 +37,17 @@ void expectFiniteNumber(const nlohmann::json& j, const std::string& key) {
 }
 
 TEST(BenchCli, SolverQuickJsonHasFiniteTopLevelNumbers) {
+  const auto t0 = std::chrono::steady_clock::now();
   const BenchRun r = runBench("--suite solver --quick --json");
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_LT(wall_s, 45.0) << "issue 9: --quick must finish within 45 s";
   const nlohmann::json j = nlohmann::json::parse(r.out);  // throws (fails) unless exactly one JSON value
   ASSERT_TRUE(j.is_object());
   expectFiniteNumber(j, "speedup_vs_4point");
   expectFiniteNumber(j, "speedup_vs_per_point");
-  for (const char* method : {"rigcal", "per_point", "4point"}) {
+  expectFiniteNumber(j, "speedup_vs_plane_adjustment");
+  for (const char* method : {"rigcal", "per_point", "4point", "plane_adjustment"}) {
     expectFiniteNumber(j, std::string("max_error_deg_") + method);
     expectFiniteNumber(j, std::string("max_error_m_") + method);
     ASSERT_TRUE(j["methods"].contains(method)) << method;
@@ -51,8 +56,10 @@ TEST(BenchCli, SolverQuickJsonHasFiniteTopLevelNumbers) {
     expectFiniteNumber(j["methods"][method], "cpu_per_iteration_s");
     EXPECT_TRUE(j["methods"][method]["iterations"].is_number_integer());
   }
-  ASSERT_TRUE(j["scaling"].is_array());
-  EXPECT_FALSE(j["scaling"].empty());
+  for (const char* key : {"scaling", "scaling_keyframes", "scaling_features"}) {
+    ASSERT_TRUE(j[key].is_array()) << key;
+    EXPECT_FALSE(j[key].empty()) << key;
+  }
 }
 
 TEST(BenchCli, UnknownSuiteIsAUsageError) {

@@ -8,7 +8,9 @@
 #include <random>
 
 #include "core/cost.h"
+#include "core/voxel/association.h"
 #include "pipeline/bench_baselines.h"
+#include "pipeline/bench_solver.h"
 
 namespace rigcal::bench {
 namespace {
@@ -115,6 +117,77 @@ TEST(BenchBaselines, ExtrinsicErrorsOfTruthAreZeroAndOfStartPositive) {
   const ExtrinsicErrors at_start = extrinsicErrors(scene.start, scene.truth);
   EXPECT_NEAR(at_start.max_deg, spec.start_ext_deg, 1e-9);
   EXPECT_GT(at_start.max_m, 0.0);
+}
+
+TEST(BenchBaselines, PlaneAdjustmentReachesTheEigenvalueCostMinimum) {
+  // Plane adjustment minimises sum of squared point-to-plane distances with the planes free; at
+  // its minimum over the planes that is rigcal's cost N lambda_min (eq. 16, 22), so both solves
+  // from the same start must end at the same cost and the same extrinsics.
+  BenchSceneSpec spec;
+  spec.keyframes = 6;
+  spec.planes = 40;
+  spec.points_per_cluster = 12;
+  const BenchScene scene = makeBenchScene(spec);
+  RigProblemSettings rs;
+  rs.robust.kernel = RobustKernel::kNone;
+  const Features clusters = clusterFeatures(scene.features);
+  RigProblem rig(clusters, spec.keyframes, spec.lidars, rs);
+  RigObjective obj(rig, scene.start);
+  const LmResult lm = solveLm(obj, LmSettings{});
+  ASSERT_TRUE(lm.converged()) << lm.briefReport();
+  PlaneAdjustment pa(scene.features, scene.start, spec.keyframes, spec.lidars);
+  EXPECT_EQ(pa.residuals(), static_cast<int>(countPoints(scene.features)));
+  const MethodRun run = pa.solve(scene.truth);
+  EXPECT_TRUE(run.lm.converged()) << run.lm.message;
+  EXPECT_GT(run.lm.initial_cost, 10.0 * run.lm.final_cost);
+  EXPECT_NEAR(run.lm.final_cost, lm.final_cost, 1e-6 * lm.final_cost);
+  const ExtrinsicErrors rig_err = extrinsicErrors(obj.state(), scene.truth);
+  for (int k = 1; k < spec.lidars; ++k) {
+    EXPECT_NEAR(run.errors.deg[k], rig_err.deg[k], 1e-4) << k;
+    EXPECT_NEAR(run.errors.m[k], rig_err.m[k], 1e-5) << k;
+  }
+}
+
+TEST(BenchBaselines, AssociationPointIndicesReproduceItsClusters) {
+  // The baselines get their points from VoxelSettings::keep_point_indices: the kept points of
+  // every observation must be exactly the points of the associator's own cluster.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n01(0.0, 0.01);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  std::vector<Scan> scans(4);
+  AssociationInput in;
+  for (int s = 0; s < 4; ++s) {
+    scans[s].points.resize(3, 3000);
+    for (int c = 0; c < 3000; ++c) {
+      const int face = c % 3;
+      Vec3 p(u(rng), u(rng), u(rng));
+      p(face) = (face == 2 ? -1.5 : 4.0) + n01(rng);  // two walls and a floor
+      scans[s].points.col(c) = (p + Vec3(0.01 * s, 0.0, 0.0)).cast<float>();
+    }
+    in.scans.push_back(ScanRef{s / 2, s % 2, &scans[s]});
+  }
+  in.T_W_B.assign(2, SE3::Identity());
+  in.T_B_L.assign(2, SE3::Identity());
+  VoxelSettings vs;
+  vs.keep_point_indices = true;
+  const AssociationResult a = associateVoxels(in, vs);
+  ASSERT_TRUE(a.ok()) << a.message;
+  ASSERT_GT(a.features.size(), 5u);
+  ASSERT_EQ(a.point_indices.size(), a.features.size());
+  for (std::size_t i = 0; i < a.features.size(); ++i) {
+    ASSERT_EQ(a.point_indices[i].size(), a.features[i].observations.size());
+    for (std::size_t o = 0; o < a.features[i].observations.size(); ++o) {
+      const ClusterObservation& obs = a.features[i].observations[o];
+      const Scan& scan = scans[2 * obs.keyframe + obs.lidar];
+      PointCluster c;
+      for (std::uint32_t idx : a.point_indices[i][o]) c.add(scan.points.col(idx).cast<double>());
+      EXPECT_EQ(c.N, obs.cluster.N);
+      EXPECT_LT((c.v - obs.cluster.v).norm(), 1e-6 * (1.0 + obs.cluster.v.norm()));
+      EXPECT_LT((c.P - obs.cluster.P).norm(), 1e-6 * (1.0 + obs.cluster.P.norm()));
+    }
+  }
+  vs.keep_point_indices = false;
+  EXPECT_TRUE(associateVoxels(in, vs).point_indices.empty());
 }
 
 }  // namespace

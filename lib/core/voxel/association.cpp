@@ -119,6 +119,7 @@ void cutAll(const VoxelCutContext& ctx, const VoxelGrid& grid, int num_threads, 
   for (VoxelCutOutput& o : outputs) {
     std::move(o.features.begin(), o.features.end(), std::back_inserter(r->features));
     std::move(o.labels.begin(), o.labels.end(), std::back_inserter(r->labels));
+    std::move(o.point_indices.begin(), o.point_indices.end(), std::back_inserter(r->point_indices));
     for (int k = 0; k < kNumVoxelRejections; ++k) {
       r->stats.rejected_voxels[static_cast<std::size_t>(k)] += o.rejected_voxels[static_cast<std::size_t>(k)];
       r->stats.rejected_points[static_cast<std::size_t>(k)] += o.rejected_points[static_cast<std::size_t>(k)];

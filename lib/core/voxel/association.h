@@ -6,6 +6,7 @@
 //   for (round r) { AssociationResult a = assoc.associate(in, r); ... optimise, update in.T_* ... }
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,9 @@ struct AssociationResult {
   std::string message;                ///< why, when not ok
   Features features;                  ///< sorted by root voxel key, then depth-first child order
   std::vector<FeatureLabels> labels;  ///< per feature; empty vectors when the scans have no labels
+  /// Per feature, per observation: indices of its points in that scan's points (only with
+  /// VoxelSettings::keep_point_indices; empty otherwise).
+  std::vector<std::vector<std::vector<std::uint32_t>>> point_indices;
   AssociationStats stats;
   bool ok() const { return status == AssociationStatus::kOk; }
 };

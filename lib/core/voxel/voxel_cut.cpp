@@ -139,9 +139,11 @@ class Cutter {
     Feature feature;
     feature.kind = kind;
     FeatureLabels labels;
+    std::vector<std::vector<std::uint32_t>> indices;
     std::size_t i = begin;
     while (i < end) {
       const std::uint32_t s = scratch_.refs[i].scan;
+      if (s_.keep_point_indices) indices.emplace_back();
       const int lidar = ctx_.lidar[s];
       ClusterBuilder cluster;
       NoiseAccumulator noise(ctx_.noise[static_cast<std::size_t>(lidar)]);
@@ -149,6 +151,7 @@ class Cutter {
         const Vec3 p_L = lidarPoint(scratch_.refs[i]);
         cluster.add(p_L);
         noise.add(p_L);
+        if (s_.keep_point_indices) indices.back().push_back(scratch_.refs[i].point);
         if (ctx_.has_labels) countLabel(ctx_.scans[s]->label[scratch_.refs[i].point], &labels);
       }
       feature.observations.push_back(ClusterObservation{ctx_.keyframe[s], lidar, cluster.finish(), noise.finish()});
@@ -162,6 +165,7 @@ class Cutter {
       }
     out_.features.push_back(std::move(feature));
     out_.labels.push_back(std::move(labels));
+    if (s_.keep_point_indices) out_.point_indices.push_back(std::move(indices));
   }
 
   static void countLabel(std::int32_t label, FeatureLabels* labels) {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "core/observations.h"
@@ -37,6 +38,8 @@ struct VoxelCutContext {
 struct VoxelCutOutput {
   Features features;
   std::vector<FeatureLabels> labels;  ///< per feature (empty vectors when unlabelled)
+  /// Per feature, per observation: point indices into its scan (VoxelSettings::keep_point_indices).
+  std::vector<std::vector<std::vector<std::uint32_t>>> point_indices;
   std::array<std::size_t, kNumVoxelRejections> rejected_voxels{};
   std::array<std::size_t, kNumVoxelRejections> rejected_points{};
 };

@@ -34,6 +34,9 @@ struct VoxelSettings {
   int min_points = 20;             ///< n_min: fewest points for a feature test [-]
   int min_scans = 2;               ///< fewest distinct (keyframe, lidar) scans observing a feature [-]
   bool edge_features = false;      ///< also emit line-like voxels as edge features (off: BALM2 VII-A)
+  /// Also return, per feature and observation, the indices of its points in the scan
+  /// (AssociationResult::point_indices), for baselines that need the raw points (rigcal bench).
+  bool keep_point_indices = false;
   int num_threads = 1;             ///< worker threads over root voxels [-] (>= 1)
   /// Per lidar (index = ScanRef::lidar) point noise for the clusters' noise moments; a lidar
   /// without an entry uses PointNoiseModel's defaults.
