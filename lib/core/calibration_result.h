@@ -71,6 +71,7 @@ struct StageHistory {
   std::vector<double> cost;                ///< cost after each accepted step [m^2]
   int iterations = 0;
   std::string termination;
+  double seconds = 0.0;                    ///< wall time of the stage (its association + solve) [s]
 };
 
 struct CalibrationResult {

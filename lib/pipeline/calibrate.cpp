@@ -105,7 +105,9 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   vs.num_threads = settings.num_threads;
   vs.noise_models.clear();
   // Initial extrinsics: the config's, or automatic (`auto`, static captures; initial_guess.h).
+  const auto t_initial = Clock::now();
   initial.T_B_L = initialExtrinsics(config, cap, settings.initial_guess, log);
+  result.runtime.push_back({"initial extrinsics", since(t_initial)});
   for (int k = 0; k < K; ++k) {
     const LidarSettings* ls = config.lidar(cap.lidars[k].name);
     PointNoiseModel model;
@@ -160,6 +162,7 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
     h.cost = r.lm.cost_history;
     h.iterations = r.lm.iterations;
     h.termination = toString(r.lm.status);
+    h.seconds = r.seconds;
     result.iterations += r.lm.iterations;
     result.history.push_back(h);
     if (log) log(h.name + ": " + r.lm.briefReport());
