@@ -1,0 +1,351 @@
+#!/usr/bin/env python3
+"""Writes docs/benchmarks.md from `rigcal bench --suite S --json` (issue 9).
+
+    python3 scripts/gen-benchmarks.py [--rigcal build/bin/rigcal] [--quick] [--json-dir DIR]
+                                      [--from-json DIR] [--out docs/benchmarks.md]
+
+Runs the solver, association, registration and pipeline suites from the repository root (the
+solver suite reads sample_data/), keeps each suite's JSON (--json-dir), and renders: the machine
+(lscpu model, cores, memory), the commands, the solver suite's own tables, a generic table
+renderer for the other suites ({"suite", "tables": [{"title", "columns", "rows"}], "notes"}), and
+the hand-written method / fairness prose below. A suite whose run exits non-zero is skipped and
+the document says so. --from-json DIR renders saved <suite>.json files instead of running those
+suites (suites without a saved file are run).
+"""
+import argparse
+import datetime
+import json
+import os
+import subprocess
+import sys
+import time
+
+SUITES = ["solver", "association", "registration", "pipeline"]
+
+
+def machine():
+    info = {"model": "?", "cores": os.cpu_count(), "memory_gb": None}
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
+        for line in out.splitlines():
+            key, _, value = line.partition(":")
+            if key.strip() == "Model name":
+                info["model"] = value.strip()
+            elif key.strip() == "CPU(s)":
+                info["cores"] = int(value.strip())
+    except (OSError, subprocess.CalledProcessError, ValueError):
+        pass
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemTotal:"):
+                    info["memory_gb"] = int(line.split()[1]) / 1024 / 1024
+    except OSError:
+        pass
+    try:
+        info["load"] = os.getloadavg()[0]
+    except OSError:
+        info["load"] = None
+    return info
+
+
+def run_suite(rigcal, suite, quick):
+    cmd = [rigcal, "bench", "--suite", suite, "--json"] + (["--quick"] if quick else [])
+    t0 = time.time()
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    wall = time.time() - t0
+    if p.returncode != 0:
+        return cmd, None, f"exit {p.returncode}: {p.stderr.strip()[:300]}", wall
+    try:
+        return cmd, json.loads(p.stdout), None, wall
+    except json.JSONDecodeError as e:
+        return cmd, None, f"output is not one JSON object ({e})", wall
+
+
+def fmt(v, digits=3):
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float) and v.is_integer() and abs(v) < 1e12:
+        v = int(v)
+    if isinstance(v, int):
+        return f"{v:,}".replace(",", " ")
+    if isinstance(v, float):
+        if abs(v) >= 1000:
+            return f"{v:,.0f}".replace(",", " ")
+        return f"{v:.{digits}g}"
+    return str(v)
+
+
+ORDER = ["rigcal", "per_point", "4point", "plane_adjustment", "gicp"]
+
+
+def ordered(d):
+    return sorted(d.items(), key=lambda kv: ORDER.index(kv[0]) if kv[0] in ORDER else len(ORDER))
+
+
+def ms(s):
+    return "-" if s is None else f"{1e3 * s:.3g} ms" if s < 1 else f"{s:.3g} s"
+
+
+def us(s):
+    return "-" if s is None else f"{1e6 * s:.3g} us" if s < 1e-3 else ms(s)
+
+
+def table(columns, rows):
+    out = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    out += ["| " + " | ".join(fmt(c) if not isinstance(c, str) else c for c in r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+METHOD_TEXT = {
+    "rigcal": "closed-form J/H from the cluster coordinates (eq. 30-31), O(V^2) per feature",
+    "per_point": "same cost, J/H by BALM's chain rule through every point, O(N^2) per feature",
+    "4point": "per-point on each (keyframe, lidar, feature) reduced to 4 averaged points (mlcc)",
+    "plane_adjustment": "planes as unknowns, one point-to-plane residual per point, Ceres SPARSE_SCHUR",
+}
+
+
+def render_solver(j):
+    s = j["scene"]
+    lines = []
+    if s.get("name") == "sample_sweep":
+        lines.append(
+            f"Scene: **the sample sweep** (`sample_data/`, lidars {', '.join(s.get('lidar_names', []))}), "
+            f"{s['keyframes']} keyframes, {fmt(s['features'])} plane features from one voxel association at the "
+            f"start, {fmt(s['points'])} associated points, {s['parameters']} parameters. Start: the shipped "
+            f"initial extrinsics (max error {s['start_max_error_deg']:.3f} deg / {s['start_max_error_m']:.4f} m) "
+            f"and the capture's initial trajectory. Read + association {s['build_s']:.1f} s wall.")
+    else:
+        lines.append(
+            f"Scene: synthetic rig, {s['keyframes']} keyframes, {s['lidars']} lidars, {s['planes']} planes -> "
+            f"{s['features']} features, {s['points_per_cluster']} points per cluster, {fmt(s['points'])} points, "
+            f"noise {s['noise_m']} m, {s['parameters']} parameters; start error "
+            f"{s['start_max_error_deg']:.3f} deg / {s['start_max_error_m']:.4f} m.")
+    lines.append("")
+    rows = []
+    for name, m in ordered(j["methods"]):
+        rows.append([f"`{name}`", m["iterations"], m["status"], fmt(m["points"]), ms(m["cpu_per_iteration_s"]),
+                     ms(m["total_cpu_s"]), f"{m['max_error_deg']:.5f}", f"{1e3 * m['max_error_m']:.3f}",
+                     f"{m['final_cost']:.6g}"])
+    lines.append(table(["method", "iterations", "status", "points", "CPU / iteration", "CPU total",
+                        "max error [deg]", "max error [mm]", "final cost [m^2]"], rows))
+    lines.append("")
+    names = s.get("lidar_names") or [str(k) for k in range(s["lidars"])]
+    rows = []
+    for name, m in ordered(j["methods"]):
+        rows.append([f"`{name}`"] + [f"{d:.4f} / {1e3 * t:.2f}" for d, t in zip(m["error_deg"][1:], m["error_m"][1:])])
+    lines.append("Per-lidar error against the truth, [deg] / [mm]:")
+    lines.append("")
+    lines.append(table(["method"] + names[1:], rows))
+    lines.append("")
+    for sk in j.get("skipped", []):
+        lines.append(f"- not run: {sk}")
+    if j.get("skipped"):
+        lines.append("")
+    rows = [[f"`{b}`", p["repeats"], ms(p["rigcal_median_s"]), ms(p["baseline_median_s"]), f"**{p['speedup']:.1f}x**"]
+            for b, p in ordered(j["pairs"])]
+    lines.append("Pair by pair (one joint iteration at the start state, rigcal and the baseline alternately, "
+                 "median thread CPU time):")
+    lines.append("")
+    lines.append(table(["baseline", "repeats", "rigcal", "baseline", "speedup"], rows))
+    lines.append("")
+    rows = []
+    for p in j["scaling"]:
+        ratio = p["per_point_s"] / p["rigcal_s"] if p["per_point_s"] else None
+        rows.append([fmt(p["points_per_feature"]), p["clusters"], us(p["rigcal_s"]), us(p["per_point_s"]),
+                     fmt(ratio) if ratio else "-"])
+    lines.append("Scaling with the points per feature N (one plane feature, V clusters, J and H, CPU):")
+    lines.append("")
+    lines.append(table(["N", "V", "rigcal", "per_point", "ratio"], rows))
+    rig = [p["rigcal_s"] for p in j["scaling"]]
+    if rig:
+        lines.append("")
+        lines.append(f"rigcal from N = {j['scaling'][0]['points_per_feature']} to {j['scaling'][-1]['points_per_feature']}: "
+                     f"min {us(min(rig))}, max {us(max(rig))} (spread {100 * (max(rig) / min(rig) - 1):.0f} %).")
+    for key, title in (("scaling_keyframes", "keyframes"), ("scaling_features", "features")):
+        pts = j.get(key, [])
+        if not pts:
+            continue
+        lines.append("")
+        lines.append(f"Scaling with {title} (synthetic scene, one joint iteration = linearise + damped solve + "
+                     "one cost; Ceres: one iteration incl. its preprocessing; CPU; `-` = over the time budget):")
+        lines.append("")
+        rows = [[p["keyframes"], p["planes"], p["features"], fmt(p["points"]), p["parameters"], ms(p["rigcal_s"]),
+                 ms(p["per_point_s"]), ms(p["4point_s"]), ms(p["plane_adjustment_s"])] for p in pts]
+        lines.append(table(["keyframes", "planes", "features", "points", "parameters", "rigcal", "per_point",
+                            "4point", "plane_adjustment"], rows))
+    lines.append("")
+    lines.append(f"Suite wall time {j['total_s']:.0f} s.")
+    return "\n".join(lines)
+
+
+def render_generic(j):
+    lines = []
+    for t in j.get("tables", []):
+        lines.append(f"**{t.get('title', '')}**")
+        lines.append("")
+        lines.append(table([str(c) for c in t.get("columns", [])], t.get("rows", [])))
+        lines.append("")
+    for n in j.get("notes", []):
+        lines.append(f"- {n}")
+    return "\n".join(lines)
+
+
+PROSE_TOP = """# Benchmarks
+
+Generated by `scripts/gen-benchmarks.py` from `rigcal bench --suite S --json` (do not edit by hand:
+edit the script's template and re-run it). rigcal's claim (issue 9): one point-cluster BA over all
+raw points is both faster and more accurate than what calibration tools do today - per-point BA on
+a few points per voxel (mlcc), plane adjustment with the planes in the problem, and repeated
+pairwise ICP/GICP - and comes close to the Cramer-Rao bound.
+"""
+
+PROSE_SOLVER = """## Solver
+
+Code: `lib/pipeline/bench_baselines.{h,cpp}` (per-point and 4-point baselines, the suite),
+`lib/pipeline/bench_solver.h`, `bench_solver_sample.cpp` (the sample sweep as the scene),
+`bench_plane_adjustment.cpp` (Ceres), `apps/cmd_bench.cpp`.
+
+**Methods** (every one from the same associations and the same start, single-threaded, no robust
+kernel - the baselines have none; LM: `LmSettings` defaults for rigcal / per_point / 4point, Ceres
+LM with the same relative cost tolerance 1e-8 and at most 30 iterations for plane adjustment):
+
+| method | what one iteration evaluates |
+|---|---|
+| `rigcal` | closed-form J/H from the cluster coordinates (BALM2 eq. 30-31, `core/cost.h`), chained to poses + extrinsics (eq. 54); O(V^2) per feature, independent of N |
+| `per_point` | the same cost c = N sum lambda_l(A) (eq. 16, 22), J/H by BALM's chain rule through every point (dc/dp_i, d^2c/dp_i dp_j for all pairs, BALM2 III-F); O(N) J, O(N^2) H |
+| `4point` | `per_point` on each (keyframe, lidar, feature) reduced to 4 averaged points (quadrants about the cluster mean along its two main axes), as mlcc does |
+| `plane_adjustment` | every feature's plane (n on `ceres::SphereManifold<3>` x offset d, one block) an unknown, one residual n . (T_W_B(j) T_B_Lk p) + d per point, poses and extrinsics on quaternion x R^3 product manifolds, Ceres LM with `SPARSE_SCHUR` (SuiteSparse) |
+
+Plane adjustment eliminates the **planes** (Schur group 0): the plane blocks never share a
+residual, so their part of the normal equations is block diagonal and inverts block by block, and
+the reduced system is over the 6 (M + K - 2) pose and extrinsic parameters only (156 on the
+sample sweep). Eliminating the poses would leave a system over all planes, larger and dense (every
+two planes seen from one pose are coupled). Its planes start from the least-squares fit of each
+feature's points at the start state. At its minimum over the planes the plane-adjustment cost
+equals rigcal's eigenvalue cost (N lambda_min is the minimum of the summed squared point-to-plane
+distances), so both must reach the same cost and extrinsics:
+`tests/unit/test_bench_baselines.cpp` checks this (cost within 1e-6 relative), and that the
+per-point J/H equal rigcal's closed form (per feature and for the whole rig, 1e-7).
+
+**Scene.** The full suite runs on the **sample sweep** (`sample_data/config.yaml`, read with
+`readCapture`, associated once with the voxel associator at the start state, the coarse round of
+the default schedule: 2 m roots, gamma 1/16). `VoxelSettings::keep_point_indices` makes the
+associator also return each observation's point indices, so the baselines get exactly the points
+of rigcal's clusters (`AssociationPointIndicesReproduceItsClusters` checks the clusters from the
+indices equal the associator's). Errors are per lidar against `sample_data/ground_truth.yaml`.
+This is one association and one joint solve, not `rigcal calibrate` (which re-associates over
+three rounds and runs poses / extrinsics / joint stages): the errors here measure the solvers on
+a fixed, coarse association from a 3 deg start, not rigcal's end-to-end accuracy
+(`docs/calibrate.md`). `--quick` runs the synthetic rig instead (under 45 s,
+`tests/integration/test_bench_cli.cpp` times it).
+
+**Timing.** One joint iteration = linearise + damped LDLT solve + one cost evaluation at the step
+(Ceres: one `Solve` iteration on the prebuilt problem, including its per-solve preprocessing).
+rigcal and each baseline are timed **alternately in the same process** (pair by pair) and the
+speedup is the ratio of the medians of **thread CPU time** (`CLOCK_THREAD_CPUTIME_ID`): the machine
+is shared with other builds, so wall time mostly measures the load. The per-point baseline's
+full solve on the sample sweep is skipped when its per-iteration work (sum over features of N_f^2)
+is over the budget: its J and H are rigcal's to 1e-7, so its LM path is rigcal's; its pair timing
+(one iteration) is still measured.
+"""
+
+PROSE_CRB = """## Cramer-Rao bound
+
+`tests/slow/test_cramer_rao.cpp` (label `slow`; `ctest --test-dir build -R CramerRao -V`): the
+sample sweep's geometry (car-roof-4, room, 24 stop-and-go stops, 2 deg wobble, seed 2024) simulated
+noise-free; each of 24 trials adds fresh isotropic Gaussian noise sigma = 0.02 m to every point of
+every lidar, associates by the simulator's plane_id (34 plane features) and runs rigcal's joint BA
+(no robust kernel) from one fixed start (extrinsics 3 deg / 0.1 m off, poses 0.5 deg / 5 cm).
+
+**Why the Laplace information at the truth is the Fisher information.** Model: each measured point
+is a true point on its plane plus isotropic Gaussian noise of variance sigma^2; unknowns are the
+poses, extrinsics, planes and each point's position within its plane (nuisances). The
+log-likelihood is -1/(2 sigma^2) sum_i r_i^2 (r_i the point-to-plane distance, the in-plane
+nuisances drop out), so the Fisher information is (1/sigma^2) sum_i grad r_i grad r_i^T, and the
+information of the poses and extrinsics with the planes unknown is its Schur complement over the
+planes. The eigenvalue cost c = sum_f N_f lambda_min(A_f) is exactly min over the planes of
+sum r_i^2 (BALM2 eq. 16-22), so its Hessian is the Schur complement of the Hessian of sum r_i^2
+over the planes (envelope theorem); on the **noise-free** points at the truth every r_i = 0, the
+second-order terms r_i grad^2 r_i vanish and that Hessian is 2 sum grad r_i grad r_i^T. Hence
+`laplaceInformation` = H / (2 sigma^2) at the truth on noise-free points is the Fisher information,
+and the bound of extrinsic k is the 6x6 marginal of its inverse (`marginalBlock`). Isotropic noise
+of one sigma for every lidar is used because then the unweighted eigenvalue cost is the maximum
+likelihood cost; the simulator's range/angle noise is not isotropic, and lidars of different sigma
+sharing a feature would need per-point weights.
+
+Measured (RMSE over the trials of the rotation and translation parts of
+boxminus(truth, estimate), against sqrt of the trace of the bound's 3x3 blocks):
+
+| lidar | RMSE rot [deg] | CRB rot [deg] | ratio | RMSE trans [mm] | CRB trans [mm] | ratio |
+|---|---|---|---|---|---|---|
+| left | 0.00251 | 0.00241 | 1.04 | 0.260 | 0.235 | 1.10 |
+| right | 0.00224 | 0.00230 | 0.97 | 0.231 | 0.224 | 1.04 |
+| rear | 0.00436 | 0.00437 | 1.00 | 0.450 | 0.441 | 1.02 |
+
+The test requires ratio <= 1.25 for each; with 24 trials of a 3-dof error the RMSE itself scatters
+by about 1 / sqrt(2 * 72) = 8 %, so the ratios are consistent with 1: rigcal is efficient here.
+(24 trials, 10.7 s wall; these numbers are pasted from the test's output, not generated.)
+"""
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--rigcal", default="build/bin/rigcal")
+    ap.add_argument("--quick", action="store_true", help="pass --quick to every suite")
+    ap.add_argument("--json-dir", default="", help="also save each suite's JSON here")
+    ap.add_argument("--from-json", default="", help="render saved <suite>.json files instead of running")
+    ap.add_argument("--out", default="docs/benchmarks.md")
+    args = ap.parse_args()
+
+    results = {}
+    for suite in SUITES:
+        if args.from_json:
+            path = os.path.join(args.from_json, suite + ".json")
+            cmd = [args.rigcal, "bench", "--suite", suite, "--json"] + (["--quick"] if args.quick else [])
+            if os.path.exists(path):
+                with open(path) as f:
+                    results[suite] = (cmd, json.load(f), None, None)
+                continue
+        print(f"running {suite} ...", file=sys.stderr)
+        results[suite] = run_suite(args.rigcal, suite, args.quick)
+        if args.json_dir and results[suite][1] is not None:
+            os.makedirs(args.json_dir, exist_ok=True)
+            with open(os.path.join(args.json_dir, suite + ".json"), "w") as f:
+                json.dump(results[suite][1], f, indent=1)
+
+    m = machine()
+    doc = [PROSE_TOP]
+    doc.append("## Machine and commands\n")
+    mem = f"{m['memory_gb']:.0f} GB" if m["memory_gb"] else "?"
+    load = f", load average {m['load']:.1f} when generated (shared with other builds)" if m.get("load") else ""
+    doc.append(f"- CPU: {m['model']}, {m['cores']} logical cores, {mem} memory{load}")
+    doc.append(f"- generated {datetime.date.today().isoformat()} by `python3 scripts/gen-benchmarks.py"
+               f"{' --quick' if args.quick else ''}` from the repository root; per suite:")
+    for suite in SUITES:
+        cmd, j, err, wall = results[suite]
+        state = "ok" if j is not None else f"**skipped** ({err})"
+        w = f", {wall:.0f} s wall" if wall else ""
+        doc.append(f"  - `{' '.join(cmd)}`: {state}{w}")
+    doc.append("")
+    doc.append(PROSE_SOLVER)
+    cmd, j, err, _ = results["solver"]
+    doc.append("### Measured\n")
+    doc.append(render_solver(j) if j is not None else f"Not run: {err}.")
+    doc.append("")
+    doc.append(PROSE_CRB)
+    for suite in SUITES[1:]:
+        cmd, j, err, _ = results[suite]
+        doc.append(f"## {suite.capitalize()} suite\n")
+        doc.append(render_generic(j) if j is not None else
+                   f"Pending: `rigcal bench --suite {suite}` did not produce output ({err}).")
+        doc.append("")
+    with open(args.out, "w") as f:
+        f.write("\n".join(doc).rstrip() + "\n")
+    print(f"wrote {args.out}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
