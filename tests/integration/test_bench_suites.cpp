@@ -1,0 +1,148 @@
+// `rigcal bench --suite association|registration|pipeline --quick --json` through the binary: one
+// JSON object on stdout in the schema docs/benchmarks-suites.md documents (suite, quick, tables of
+// title/columns/rows, notes), within the 30 s quick budget, and with results that say the
+// measured methods worked (features found, registrations near the truth, calibration improved).
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace {
+
+using nlohmann::json;
+
+struct BenchRun {
+  int exit_code = -1;
+  std::string out;
+  double seconds = 0.0;
+};
+
+BenchRun runBench(const std::string& args) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string cmd = std::string(RIGCAL_BINARY) + " bench " + args;
+  BenchRun r;
+  FILE* p = popen(cmd.c_str(), "r");  // stdout only: it must be JSON and nothing else
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+constexpr double kQuickBudgetS = 30.0;
+
+void checkSchema(const json& j);
+
+/// Parses the run and checks the shared schema; returns the object.
+json parseSuite(const BenchRun& r, const std::string& suite) {
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_LT(r.seconds, kQuickBudgetS) << suite;
+  json j = json::parse(r.out, nullptr, false);
+  EXPECT_FALSE(j.is_discarded()) << r.out;
+  if (j.is_discarded()) return json::object();
+  EXPECT_EQ(j.value("suite", ""), suite);
+  EXPECT_EQ(j.value("quick", false), true);
+  checkSchema(j);
+  return j;
+}
+
+void checkSchema(const json& j) {
+  EXPECT_TRUE(j.contains("tables") && j["tables"].is_array() && !j["tables"].empty());
+  for (const auto& t : j.value("tables", json::array())) {
+    ASSERT_TRUE(t.contains("title") && t["title"].is_string());
+    ASSERT_TRUE(t.contains("columns") && t["columns"].is_array() && !t["columns"].empty());
+    for (const auto& c : t["columns"]) EXPECT_TRUE(c.is_string());
+    ASSERT_TRUE(t.contains("rows") && t["rows"].is_array() && !t["rows"].empty()) << t["title"];
+    for (const auto& row : t["rows"]) {
+      ASSERT_TRUE(row.is_array());
+      EXPECT_EQ(row.size(), t["columns"].size()) << t["title"] << ": " << row.dump();
+      for (const auto& v : row) EXPECT_TRUE(v.is_string() || v.is_number() || v.is_null()) << v.dump();
+    }
+  }
+  EXPECT_TRUE(j.contains("notes") && j["notes"].is_array());
+  for (const auto& n : j.value("notes", json::array())) EXPECT_TRUE(n.is_string());
+}
+
+double num(const json& j, const json::json_pointer& p) {
+  if (!j.contains(p) || !j[p].is_number()) {
+    ADD_FAILURE() << p.to_string() << " missing or not a number";
+    return std::nan("");
+  }
+  return j[p].get<double>();
+}
+
+TEST(BenchSuites, AssociationQuick) {
+  const json j = parseSuite(runBench("--suite association --quick --json"), "association");
+  ASSERT_TRUE(j.contains("cases"));
+  ASSERT_EQ(j["cases"].size(), 2u);
+  for (const auto& c : j["cases"]) {
+    EXPECT_GT(c.value("points", 0), 0);
+    EXPECT_GT(c.value("voxel_features", 0), 0) << c.dump();
+    EXPECT_GT(c.value("kdtree_planar", 0), 0) << c.dump();
+    EXPECT_GT(num(c, "/voxel/cpu_s"_json_pointer), 0.0);
+    EXPECT_GT(num(c, "/kdtree/cpu_s"_json_pointer), 0.0);
+    // Simulated scans carry plane_id: purities are shares in (0, 1].
+    const double vp = num(c, "/voxel_purity"_json_pointer), kp = num(c, "/kdtree_purity"_json_pointer);
+    EXPECT_GT(vp, 0.5);
+    EXPECT_LE(vp, 1.0);
+    EXPECT_GT(kp, 0.5);
+    EXPECT_LE(kp, 1.0);
+  }
+  EXPECT_TRUE(std::isfinite(num(j, "/speedup_vs_kdtree"_json_pointer)));
+}
+
+TEST(BenchSuites, RegistrationQuick) {
+  const json j = parseSuite(runBench("--suite registration --quick --json"), "registration");
+  ASSERT_TRUE(j.contains("solvers") && !j["solvers"].empty());
+  for (const auto& s : j["solvers"]) {
+    // 1 cm noise on >= 100 correspondences: every exact solver lands well within 0.5 deg / 2 cm.
+    EXPECT_LT(num(s, "/error/deg"_json_pointer), 0.5) << s.dump();
+    EXPECT_LT(num(s, "/error/m"_json_pointer), 0.02) << s.dump();
+  }
+  ASSERT_TRUE(j.contains("pairs") && !j["pairs"].empty());
+  for (const char* m : {"icp_point_to_point_fs3r", "icp_point_to_plane", "pcl_gicp"}) {
+    const std::string key = std::string("/summary/") + m;
+    EXPECT_GT(num(j, json::json_pointer(key + "/median_cpu_s")), 0.0) << m;
+    EXPECT_TRUE(std::isfinite(num(j, json::json_pointer(key + "/max_error_deg")))) << m;
+  }
+  // Point-to-point ICP is allowed to fail a cross-lidar pair (it does: docs/benchmarks-suites.md);
+  // the plane-based methods must at least halve the 3 deg / 10 cm start error on the median pair.
+  for (const char* m : {"icp_point_to_plane", "pcl_gicp"}) {
+    const std::string key = std::string("/summary/") + m;
+    EXPECT_LT(num(j, json::json_pointer(key + "/median_error_deg")), 1.5) << m;
+    EXPECT_LT(num(j, json::json_pointer(key + "/median_error_m")), 0.05) << m;
+  }
+}
+
+TEST(BenchSuites, PipelineQuick) {
+  const json j = parseSuite(runBench("--suite pipeline --quick --json"), "pipeline");
+  ASSERT_TRUE(j.contains("stages") && j["stages"].size() >= 4u);
+  EXPECT_GT(j.value("keyframes", 0), 1);
+  // The shipped start is 3 deg / 0.1 m off; both methods must end closer than they started.
+  ASSERT_TRUE(j.contains("/rigcal/errors"_json_pointer));
+  for (const auto& [name, e] : j["rigcal"]["errors"].items()) {
+    EXPECT_LT(num(e, "/final/deg"_json_pointer), num(e, "/initial/deg"_json_pointer)) << name;
+    EXPECT_LT(num(e, "/final/m"_json_pointer), num(e, "/initial/m"_json_pointer)) << name;
+  }
+  for (const auto& [name, e] : j["icp_calibration"]["errors"].items()) {
+    EXPECT_TRUE(std::isfinite(num(e, "/final/deg"_json_pointer))) << name;
+    EXPECT_TRUE(std::isfinite(num(e, "/final/m"_json_pointer))) << name;
+  }
+  EXPECT_GT(num(j, "/icp_calibration/gicp_calls"_json_pointer), 0.0);
+  EXPECT_TRUE(std::isfinite(num(j, "/speedup_vs_icp_calibration"_json_pointer)));
+}
+
+TEST(BenchSuites, UnknownSuiteIsAUsageError) {
+  const BenchRun r = runBench("--suite nonsense --json");
+  EXPECT_EQ(r.exit_code, 1);
+}
+
+}  // namespace
