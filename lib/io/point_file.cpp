@@ -78,6 +78,7 @@ std::string readWholeFile(const std::string& path) {
   if (ec) fail(path, "cannot determine the file size: " + ec.message());
   constexpr std::uintmax_t kMaxBytes = std::uintmax_t(4) << 30;
   if (size > kMaxBytes) fail(path, "file of " + std::to_string(size) + " bytes exceeds the 4 GiB limit for one scan");
+  if (size == 0) fail(path, "empty file (0 bytes): an interrupted copy or recording?");
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, std::string("cannot open the file: ") + std::strerror(errno));
   std::string bytes(static_cast<std::size_t>(size), '\0');

@@ -411,7 +411,7 @@ std::vector<BadCase> badCases() {
   c.push_back({"no_data.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\n", "no DATA line"});
   c.push_back({"bad_data.pcd", pcdHeader("x y z", "4 4 4", "F F F", "1 1 1", 1, "lzma"), "DATA expects"});
   c.push_back({"garbage.pcd", std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16), "unknown PCD header keyword"});
-  c.push_back({"empty.pcd", "", "no DATA line"});
+  c.push_back({"empty.pcd", "", "empty file (0 bytes)"});
   {
     std::string h = pcdHeader("x y z", "4 4 4", "F F F", "1 1 1", 10, "binary_compressed");
     std::string cmp = h;
