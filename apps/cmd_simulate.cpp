@@ -2,6 +2,7 @@
 // ready-to-run calibration config (docs/simulator.md).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -33,6 +34,11 @@ struct SimulateOptions {
   bool force = false;
   int threads = 2;
   std::vector<double> axis_offset;
+  std::vector<double> stop_angles;   // --stop-angles-deg
+  double gap_deg = 0.0;              // --gap-deg
+  int gap_after = -1;                // --gap-after (-1: the middle stop)
+  std::string base_lidar;            // --base-lidar
+  std::vector<std::string> exclude;  // --exclude-lidar
   sim::SimulationSettings settings;
   std::string command;  // canonical command line (without --out, --threads, --force)
 };
@@ -69,6 +75,28 @@ int run(SimulateOptions& o) {
     if (s.rig.lidars.empty()) {
       std::cerr << "rigcal simulate: --rig '" << o.rig
                 << "' is neither a rig file nor a built-in rig (car-roof-4, mid100-avia)\n";
+      return kUsage;
+    }
+  }
+  if (!o.base_lidar.empty() || !o.exclude.empty()) {
+    std::string why;
+    s.rig = sim::selectLidars(s.rig, o.base_lidar, o.exclude, &why);
+    if (s.rig.lidars.empty()) {
+      std::cerr << "rigcal simulate: --base-lidar / --exclude-lidar: " << why << "\n";
+      return kUsage;
+    }
+  }
+  if (!o.stop_angles.empty() && o.gap_deg > 0.0) {
+    std::cerr << "rigcal simulate: give --stop-angles-deg or --gap-deg, not both\n";
+    return kUsage;
+  }
+  if (!o.stop_angles.empty()) s.sweep.stop_angles_deg = o.stop_angles;
+  if (o.gap_deg > 0.0) {
+    const int after = o.gap_after >= 0 ? o.gap_after : (s.sweep.stops - 1) / 2;
+    s.sweep.stop_angles_deg =
+        sim::stopAnglesWithGap(s.sweep.stops, s.sweep.sweep_angle_deg / std::max(s.sweep.stops, 1), o.gap_deg, after);
+    if (s.sweep.stop_angles_deg.empty()) {
+      std::cerr << "rigcal simulate: --gap-deg needs --stops >= 2 and --gap-after in [0, stops - 2]\n";
       return kUsage;
     }
   }
@@ -200,6 +228,17 @@ Command registerSimulate(CLI::App& parent, int argc, char** argv) {
       ->capture_default_str();
   app->add_option("--stop-interval-s", s.sweep.stop_interval_s, "stop-and-go: time between stops [s]")
       ->capture_default_str();
+  app->add_option("--stop-angles-deg", o->stop_angles,
+                  "stop-and-go: explicit yaw of every stop, comma-separated, relative to the first [deg] "
+                  "(replaces --stops / --sweep-angle-deg)")
+      ->delimiter(',');
+  app->add_option("--gap-deg", o->gap_deg,
+                  "stop-and-go: --stops stops --sweep-angle-deg/--stops apart, except one step of this size [deg]");
+  app->add_option("--gap-after", o->gap_after,
+                  "stop-and-go: the --gap-deg step follows this stop (0-based; default the middle stop)");
+  app->add_option("--base-lidar", o->base_lidar,
+                  "use this lidar of the rig as the base (extrinsics re-expressed in its frame)");
+  app->add_option("--exclude-lidar", o->exclude, "leave this lidar of the rig out (repeatable)");
   app->add_option("--rate-deg-s", s.sweep.rate_deg_s, "continuous: turntable yaw rate [deg/s]")
       ->capture_default_str();
   app->add_option("--axis-offset-m", o->axis_offset,

@@ -1,5 +1,6 @@
 #include "sim/rig.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace rigcal::sim {
@@ -58,6 +59,37 @@ std::string Rig::validate() const {
     }
   }
   return "";
+}
+
+Rig selectLidars(const Rig& rig, const std::string& base_lidar, const std::vector<std::string>& exclude,
+                 std::string* error) {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return Rig{};
+  };
+  for (const std::string& e : exclude)
+    if (rig.index(e) < 0) return fail("no lidar '" + e + "' in rig '" + rig.name + "' to exclude");
+  const std::string base = base_lidar.empty() ? rig.base_lidar : base_lidar;
+  const int b = rig.index(base);
+  if (b < 0) return fail("no lidar '" + base + "' in rig '" + rig.name + "' to use as base");
+  if (std::find(exclude.begin(), exclude.end(), base) != exclude.end())
+    return fail("the base lidar '" + base + "' cannot be excluded");
+  const RigLidar& nb = rig.lidars[static_cast<std::size_t>(b)];
+  const SE3 T_newB_B = nb.T_B_L.inverse();
+  Rig out;
+  out.name = rig.name;
+  out.base_lidar = base;
+  for (const RigLidar& l : rig.lidars) {
+    if (std::find(exclude.begin(), exclude.end(), l.name) != exclude.end()) continue;
+    RigLidar r = l;
+    r.T_B_L = l.name == base ? SE3::Identity() : SE3(T_newB_B * l.T_B_L);
+    double offset = l.clock_offset_s - nb.clock_offset_s;
+    if (offset < 0.0) offset += l.model.scan_period_s;
+    r.clock_offset_s = l.name == base ? 0.0 : std::clamp(offset, 0.0, std::nextafter(l.model.scan_period_s, 0.0));
+    out.lidars.push_back(r);
+  }
+  if (error) error->clear();
+  return out;
 }
 
 Rig builtinRig(const std::string& name) {

@@ -30,6 +30,13 @@ struct Rig {
   std::string validate() const;
 };
 
+/// The same rig with the lidars named in `exclude` left out and `base_lidar` as its base (empty:
+/// keep the base). Extrinsics are re-expressed in the new base frame, T_B'_L = T_B_B'^-1 T_B_L,
+/// and clock offsets made relative to the new base's (wrapped into [0, scan period)). Empty rig
+/// (no lidars) with the reason in *error for an unknown name or an excluded base.
+Rig selectLidars(const Rig& rig, const std::string& base_lidar, const std::vector<std::string>& exclude,
+                 std::string* error = nullptr);
+
 /// Rigs built into the simulator: "car-roof-4" and "mid100-avia" (the same as
 /// configs/rigs/<name>.yaml, which a test checks). Empty rig (no lidars) for an unknown name.
 Rig builtinRig(const std::string& name);

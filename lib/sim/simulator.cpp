@@ -81,7 +81,9 @@ std::string validateSettings(const SimulationSettings& s) {
   if (!rig_error.empty()) return rig_error;
   const SweepSettings& w = s.sweep;
   if (w.mode == SweepMode::kStopAndGo) {
-    if (w.stops < 1) return "sweep.stops must be >= 1";
+    if (w.stop_angles_deg.empty() && w.stops < 1) return "sweep.stops must be >= 1";
+    for (double a : w.stop_angles_deg)
+      if (!std::isfinite(a)) return "sweep.stop_angles_deg must be finite";
     for (const RigLidar& l : s.rig.lidars) {
       if (l.clock_offset_s + l.model.scan_period_s > w.stop_interval_s) {
         return "sweep.stop_interval_s must exceed every lidar's clock offset + scan period (lidar '" +
@@ -154,7 +156,7 @@ SimulationResult simulate(const SimulationSettings& settings) {
     sl.clock_offset_s = rl.clock_offset_s;
     std::vector<double> starts;
     if (stop_and_go) {
-      for (int j = 0; j < sweep.stops; ++j) starts.push_back(trajectory.stopTime(j) + rl.clock_offset_s);
+      for (int j = 0; j < trajectory.stopCount(); ++j) starts.push_back(trajectory.stopTime(j) + rl.clock_offset_s);
     } else {
       const double period = rl.model.scan_period_s;
       for (int j = 0; rl.clock_offset_s + (j + 1) * period <= trajectory.duration() + 1e-9; ++j) {

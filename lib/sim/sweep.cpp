@@ -18,7 +18,7 @@ SE3 yawPose(double yaw_rad, const Vec3& p) {
 Trajectory::Trajectory(const SweepSettings& settings, std::uint64_t seed) : settings_(settings) {
   Rng rng(mixSeed(seed, 0x7a3e11));
   const double a = settings_.wobble_deg * kDeg;
-  for (int k = 0; k < std::max(settings_.stops, 0); ++k) {
+  for (int k = 0; k < std::max(stopCount(), 0); ++k) {
     const double roll = rng.uniform(-a, a);
     const double pitch = rng.uniform(-a, a);
     stop_wobble_rpy_.emplace_back(roll, pitch, 0.0);
@@ -27,10 +27,27 @@ Trajectory::Trajectory(const SweepSettings& settings, std::uint64_t seed) : sett
   wobble_phase_[1] = rng.uniform(0.0, 2.0 * M_PI);
 }
 
+int Trajectory::stopCount() const {
+  return settings_.stop_angles_deg.empty() ? settings_.stops : static_cast<int>(settings_.stop_angles_deg.size());
+}
+
+double Trajectory::stopYawDeg(int k) const {
+  const SweepSettings& s = settings_;
+  if (!s.stop_angles_deg.empty()) return s.stop_angles_deg[static_cast<std::size_t>(k)] - s.stop_angles_deg.front();
+  return k * s.sweep_angle_deg / std::max(s.stops, 1);
+}
+
+std::vector<double> stopAnglesWithGap(int stops, double step_deg, double gap_deg, int gap_after) {
+  if (stops < 2 || step_deg <= 0.0 || gap_deg <= 0.0 || gap_after < 0 || gap_after > stops - 2) return {};
+  std::vector<double> angles = {0.0};
+  for (int k = 1; k < stops; ++k) angles.push_back(angles.back() + (k == gap_after + 1 ? gap_deg : step_deg));
+  return angles;
+}
+
 double Trajectory::duration() const {
   const SweepSettings& s = settings_;
   switch (s.mode) {
-    case SweepMode::kStopAndGo: return s.stops * s.stop_interval_s;
+    case SweepMode::kStopAndGo: return stopCount() * s.stop_interval_s;
     case SweepMode::kContinuous: return s.sweep_angle_deg / s.rate_deg_s;
     case SweepMode::kVehicleLoop: return s.sweep_angle_deg * kDeg * s.loop_radius_m / s.loop_speed_m_s;
   }
@@ -65,8 +82,8 @@ SE3 Trajectory::T_S_B(double t_s) const {
   Vec3 wobble = smooth_wobble;
   if (s.mode == SweepMode::kStopAndGo) {
     const int k = std::clamp(static_cast<int>(std::floor(t_s / s.stop_interval_s)), 0,
-                             std::max(s.stops - 1, 0));
-    yaw = k * s.sweep_angle_deg * kDeg / std::max(s.stops, 1);
+                             std::max(stopCount() - 1, 0));
+    yaw = stopYawDeg(k) * kDeg;
     wobble = stop_wobble_rpy_.empty() ? Vec3::Zero() : stop_wobble_rpy_[static_cast<std::size_t>(k)];
   } else {
     yaw = s.rate_deg_s * kDeg * t_s;

@@ -18,7 +18,11 @@ enum class SweepMode {
 
 struct SweepSettings {
   SweepMode mode = SweepMode::kStopAndGo;
-  int stops = 24;                  ///< stop-and-go: number of stops
+  int stops = 24;                  ///< stop-and-go: number of stops (ignored when stop_angles_deg is set)
+  /// Stop-and-go: explicit turntable yaw of every stop, relative to the first [deg]. Empty: `stops`
+  /// uniform stops k * sweep_angle_deg / stops. Non-empty: one stop per entry (any spacing, e.g. a
+  /// gap; stopAnglesWithGap builds one), `stops` and `sweep_angle_deg` are not used for the stops.
+  std::vector<double> stop_angles_deg;
   double sweep_angle_deg = 360.0;  ///< total turn (turntable) or arc of the loop [deg]
   double stop_interval_s = 1.0;    ///< stop-and-go: time from one stop to the next [s]
   double rate_deg_s = 20.0;        ///< continuous: turntable yaw rate [deg/s]
@@ -46,6 +50,10 @@ class Trajectory {
   double duration() const;
   /// Stop-and-go: time of stop k since the sweep start [s].
   double stopTime(int k) const { return k * settings_.stop_interval_s; }
+  /// Stop-and-go: number of stops (stop_angles_deg.size() when given, else stops).
+  int stopCount() const;
+  /// Stop-and-go: turntable yaw of stop k relative to the first stop [deg].
+  double stopYawDeg(int k) const;
   /// The clock stamp of time t since the sweep start [ns], and back.
   std::int64_t stampNs(double t_s) const;
   double timeOf(std::int64_t stamp_ns) const;
@@ -56,6 +64,11 @@ class Trajectory {
   std::vector<Vec3> stop_wobble_rpy_;  // stop-and-go: roll, pitch (, 0) per stop [rad]
   double wobble_phase_[2] = {0.0, 0.0};
 };
+
+/// Stop angles of `stops` stops `step_deg` apart, except that the step from stop gap_after to
+/// stop gap_after + 1 is gap_deg: {0, s, .., a s, a s + g, a s + g + s, ..} [deg]. Empty when
+/// stops < 2, step_deg <= 0, gap_deg <= 0 or gap_after is not in [0, stops - 2].
+std::vector<double> stopAnglesWithGap(int stops, double step_deg, double gap_deg, int gap_after);
 
 std::string sweepModeName(SweepMode mode);
 /// Parses stop-and-go | continuous | vehicle-loop.
