@@ -11,6 +11,7 @@
 #include "pipeline/icp.h"
 #include "pipeline/initial_guess.h"
 #include "pipeline/keyframes.h"
+#include "pipeline/rig_odometry.h"
 
 namespace rigcal {
 
@@ -39,13 +40,22 @@ std::vector<Scan> readAll(const Config& config, const LidarFiles& files, LidarCa
   return scans;
 }
 
-// Scan-to-map point-to-plane ICP over the base scans (initial_guess.h, shared with the per-lidar
-// odometry of the automatic initial guess): T_W_B(0) = I, each next scan registered to the map of
-// the previous ones.
-std::vector<SE3> icpTrajectory(const std::vector<Scan>& scans, const LogFn& log) {
-  const OdometryResult r = scanToMapOdometry(scans, OdometrySettings{}, log, "initial trajectory");
+// The initial base trajectory (rig_odometry.h): scan-to-map ICP over the base scans (shared with
+// the per-lidar odometry of the automatic initial guess), or, where the base alone does not
+// connect them, over the scans of all lidars merged through their initial extrinsics.
+std::vector<SE3> icpTrajectory(const Config& config, const std::vector<std::string>& names,
+                               const std::vector<std::vector<Scan>>& all, const LogFn& log, Capture* cap) {
+  std::vector<std::optional<SE3>> T_B_L = {SE3::Identity()};
+  for (std::size_t k = 1; k < names.size(); ++k) {
+    const LidarSettings* ls = config.lidar(names[k]);
+    T_B_L.push_back(ls ? ls->initial_extrinsic : std::nullopt);
+  }
+  const RigOdometrySettings settings;
+  const InitialTrajectory r = initialTrajectory(all, T_B_L, settings, log);
   if (!r.ok)
     throw Error(ErrorKind::kData, "initial base trajectory: " + r.message + "; provide poses.txt in the sweep directory");
+  cap->trajectory_source = r.source;
+  if (!r.message.empty()) cap->warnings.push_back("initial trajectory: " + r.message);
   return r.T_0_i;
 }
 
@@ -97,8 +107,8 @@ Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log)
     for (auto& T : base_poses) T = T0inv * T;
     cap.trajectory_source = "poses.txt";
   } else {
-    base_poses = base.size() > 1 ? icpTrajectory(base, log) : std::vector<SE3>{SE3::Identity()};
     cap.trajectory_source = "icp";
+    base_poses = base.size() > 1 ? icpTrajectory(config, names, all, log, &cap) : std::vector<SE3>{SE3::Identity()};
   }
 
   std::vector<Keyframe> keyframes;
