@@ -3,14 +3,19 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <thread>
 
 #include "commands.h"
 #include "io/config.h"
 #include "io/error.h"
+#include "io/results_io.h"
 #include "pipeline/calibrate.h"
+#include "pipeline/regress.h"
+#include "regress_output.h"
 
 namespace rigcal::app {
 
@@ -23,21 +28,46 @@ struct CalibrateOptions {
   int threads = 0;
   bool quiet = false;
   std::string log_level = "info";
+  std::string baseline;       ///< results.yaml (or folder) to regress OUT against; empty: none
+  std::string regress_json;   ///< write the regression JSON here; empty: none
+  RegressSettings regress;
 };
 
-int runCalibrate(const CalibrateOptions& o) {
+// The exit code of a finished run (OUT written): 3 when the result is not trustworthy (its
+// regression verdict cannot be trusted either), else the regression's (2 not comparable, 4 moved),
+// else 0.
+int finishedExitCode(bool trustworthy, int regress_code) {
+  if (regress_code == kData) return kData;
+  if (!trustworthy) return kUntrustworthy;
+  return regress_code;
+}
+
+int runCalibrateOnce(const CalibrateOptions& o) {
   spdlog::set_pattern("%v");
   spdlog::set_level(o.quiet ? spdlog::level::warn : spdlog::level::from_str(o.log_level));
   const auto t0 = std::chrono::steady_clock::now();
   {
+    // A regression baseline is read and checked before the (long) run: a bad one fails fast.
+    const std::string baseline_path = o.baseline.empty() ? "" : resultsPath(o.baseline);
+    const std::string why = o.regress.validate();
+    if (!why.empty()) throw Error(ErrorKind::kUsage, "rigcal calibrate: " + why);
+    CalibrationResult baseline;
+    if (!baseline_path.empty()) baseline = io::readResults(baseline_path);
     Config config = loadConfig(o.config);
     if (!o.data.empty()) config.data_dir = o.data;
+    if (!baseline_path.empty() && baseline.base_lidar != config.base_lidar)
+      throw Error(ErrorKind::kData, baseline_path,
+                  "base_lidar is '" + baseline.base_lidar + "' but the config's base_lidar is '" + config.base_lidar +
+                      "': the extrinsics would be in different frames");
     CalibrateSettings settings;
+    installInterruptHandler();
+    settings.cancelled = [] { return interruptRequested(); };
     const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     settings.num_threads = o.threads > 0 ? o.threads : (config.threads > 0 ? config.threads : hw);
     spdlog::info("rigcal calibrate: resolved config\n{}", dumpConfig(config));
     CalibrationRun run = calibrate(config, settings, [](const std::string& m) { spdlog::info("  {}", m); });
-    const auto files = writeOutputs(run, o.out);
+    spdlog::info("writing {}", o.out);
+    const auto files = writeOutputs(run, o.out, settings.cancelled);
     const CalibrationResult& r = run.result;
     spdlog::info("\nresult: {} ({} iterations, {:.1f} s)", toString(r.status), r.iterations,
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -52,7 +82,34 @@ int runCalibrate(const CalibrateOptions& o) {
     for (const auto& w : r.warnings) spdlog::warn("warning: {}", w);
     spdlog::info("\nfiles written:");
     for (const auto& f : files) spdlog::info("  {}", f);
-    return r.status == CalibrationStatus::kOk ? kOk : kUntrustworthy;
+    const bool trustworthy = r.status == CalibrationStatus::kOk;
+    if (baseline_path.empty()) return trustworthy ? kOk : kUntrustworthy;
+    // The regression of OUT/results.yaml (as written, read back) against the baseline.
+    const std::string candidate_path = resultsPath(o.out);
+    const RegressReport report = compareResults(baseline, io::readResults(candidate_path), o.regress);
+    std::cout << "\nregression against the baseline:\n" << std::flush;
+    const int code = printRegression(report, baseline_path, candidate_path, false, std::cout, std::cerr,
+                                     "rigcal calibrate");
+    if (!o.regress_json.empty()) {
+      std::ofstream f(o.regress_json);
+      if (report.ok) f << regressJson(report, baseline_path, candidate_path).dump(2) << "\n";
+      if (!f) throw Error(ErrorKind::kUsage, o.regress_json, "cannot write the regression JSON");
+    }
+    return finishedExitCode(trustworthy, code);
+  }
+}
+
+// Any failure after Ctrl-C counts as the interrupt (exit 130): e.g. a write cut short by it.
+int runCalibrate(const CalibrateOptions& o) {
+  try {
+    return runCalibrateOnce(o);
+  } catch (const Error& e) {
+    if (interruptRequested() && e.kind() != ErrorKind::kInterrupted)
+      throw Error(ErrorKind::kInterrupted, std::string("interrupted (") + e.what() + ")");
+    throw;
+  } catch (const std::exception& e) {
+    if (interruptRequested()) throw Error(ErrorKind::kInterrupted, std::string("interrupted (") + e.what() + ")");
+    throw;
   }
 }
 
@@ -66,8 +123,15 @@ Command registerCalibrate(CLI::App& parent) {
       "staged joint bundle adjustment, covariance and observability; writes OUT/results.yaml|json,\n"
       "poses.txt, report.html|txt, merged_before|after.pcd and URDF / ROS 2 launch / Autoware files.\n"
       "OUT is replaced only when the run succeeds (written to a temporary folder, then renamed).\n\n"
-      "Exit codes: 0 ok, 1 usage or config error, 2 input data error,\n"
-      "            3 result not trustworthy (degenerate or not converged; files are still written).");
+      "With --baseline A/results.yaml (nightly regression) OUT/results.yaml is then compared with A\n"
+      "as `rigcal regress --baseline A --candidate OUT` does, and its table printed.\n\n"
+      "Exit codes: 0 ok (and, with --baseline, no lidar moved), 1 usage or config error,\n"
+      "            2 input data error (a scan, the sweep folder, or the baseline unreadable or of\n"
+      "              another base lidar), 3 result not trustworthy (degenerate or not converged;\n"
+      "              files are still written), 4 a lidar moved against --baseline (files written),\n"
+      "            130 interrupted by Ctrl-C (nothing written, an earlier OUT untouched).\n"
+      "            Precedence, first that applies: 130, 1, 2, 3, 4, 0 (errors 1/2/130 leave OUT as it was;\n"
+      "            3 over 4: a move measured by an untrustworthy calibration is not a verdict).");
   app->add_option("--config", o->config, "calibration config YAML (see configs/default.yaml)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -76,6 +140,10 @@ Command registerCalibrate(CLI::App& parent) {
   app->add_option("--threads", o->threads, "worker threads (0: config `threads`, else all cores)")
       ->check(CLI::NonNegativeNumber);
   app->add_flag("--quiet", o->quiet, "print only warnings and errors");
+  app->add_option("--baseline", o->baseline,
+                  "results.yaml (or its folder) to compare OUT with: has a lidar moved? (docs/reliability.md)");
+  addRegressOptions(app, &o->regress);
+  app->add_option("--regress-json", o->regress_json, "also write the regression as JSON to this file (not in OUT)");
   app->add_option("--log-level", o->log_level, "trace|debug|info|warn|error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   return Command{app, [o]() { return runCalibrate(*o); }};

@@ -1,5 +1,8 @@
 #include <CLI/CLI.hpp>
 
+#include <signal.h>
+
+#include <csignal>
 #include <iostream>
 #include <vector>
 
@@ -16,6 +19,20 @@ Command registerReport(CLI::App& parent);
 Command registerRegress(CLI::App& parent);
 Command registerBench(CLI::App& parent);
 Command registerCheck(CLI::App& parent);
+
+namespace {
+volatile std::sig_atomic_t g_interrupted = 0;
+void onInterrupt(int) { g_interrupted = 1; }  // async-signal-safe: one store to a sig_atomic_t
+}  // namespace
+
+void installInterruptHandler() {
+  struct sigaction sa {};
+  sa.sa_handler = onInterrupt;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND | SA_RESTART;  // a second Ctrl-C kills; reads and writes resume
+  sigaction(SIGINT, &sa, nullptr);
+}
+bool interruptRequested() { return g_interrupted != 0; }
 }  // namespace rigcal::app
 
 int main(int argc, char** argv) {
@@ -23,7 +40,8 @@ int main(int argc, char** argv) {
       "rigcal - target-free extrinsic calibration of every lidar on a rig by one joint\n"
       "point-cluster bundle adjustment.\n\n"
       "Exit codes: 0 ok, 1 usage or config error, 2 input data error,\n"
-      "            3 result not trustworthy (degenerate / not converged), 4 a lidar moved (regress)."};
+      "            3 result not trustworthy (degenerate / not converged), 4 a lidar moved (regress,\n"
+      "            calibrate --baseline), 130 interrupted (Ctrl-C; calibrate leaves no output)."};
   app.set_version_flag("--version", std::string("rigcal ") + RIGCAL_VERSION);
   app.require_subcommand(0, 1);
 

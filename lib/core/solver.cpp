@@ -29,6 +29,7 @@ const char* toString(LmStatus s) {
     case LmStatus::kConvergedStep: return "converged (step)";
     case LmStatus::kConvergedCost: return "converged (cost)";
     case LmStatus::kMaxIterations: return "max iterations";
+    case LmStatus::kCancelled: return "cancelled";
     case LmStatus::kDampingExhausted: return "damping exhausted";
     case LmStatus::kNonFinite: return "non-finite values";
     case LmStatus::kInvalidSettings: return "invalid settings";
@@ -92,6 +93,11 @@ LmResult solveLm(LmObjective& objective, const LmSettings& settings) {
   bool need_linearize = true;
   Eigen::VectorXd Dvec(n);
   for (int it = 0; it < settings.max_iterations; ++it) {
+    if (settings.cancelled && settings.cancelled()) {
+      result.status = LmStatus::kCancelled;
+      result.message = "cancelled before iteration " + std::to_string(it + 1);
+      break;
+    }
     const auto t0 = Clock::now();
     result.iterations = it + 1;
     if (need_linearize) {  // rejected steps do not recompute H

@@ -2,6 +2,8 @@
 // provides the cost, its gradient and (exact) Hessian in a tangent of 6-vector blocks [rot; trans].
 #pragma once
 
+#include <functional>
+
 #include <Eigen/Core>
 
 #include <string>
@@ -37,6 +39,9 @@ struct LmSettings {
   double step_tolerance_m = 1e-6;       ///< ... and every block's translation step is below [m]
   double relative_cost_tolerance = 1e-8;   ///< stop when |dc| / c is below after an accepted step
 
+  /// Polled before every iteration; returning true stops the solve with kCancelled (the state
+  /// stays at the last accepted step). Empty: never. The caller decides what cancels (e.g. SIGINT).
+  std::function<bool()> cancelled;
   bool isValid(std::string* why) const;
 };
 
@@ -48,6 +53,7 @@ enum class LmStatus {
   kNonFinite,         ///< cost, gradient or Hessian not finite
   kInvalidSettings,
   kNoParameters,
+  kCancelled,         ///< LmSettings::cancelled returned true
 };
 
 const char* toString(LmStatus status);

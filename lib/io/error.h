@@ -12,6 +12,7 @@ enum class ErrorKind {
   kUsage,   ///< bad command line (exit 1)
   kConfig,  ///< bad or inconsistent config file (exit 1)
   kData,    ///< unreadable, malformed or insufficient input data (exit 2)
+  kInterrupted,  ///< the run was cancelled (SIGINT); nothing was written (exit 130)
 };
 
 class Error : public std::runtime_error {
@@ -30,7 +31,11 @@ class Error : public std::runtime_error {
   std::string file_;
 };
 
-/// Exit code of DESIGN/--help for an error kind: 1 usage or config, 2 input data.
-inline int exitCodeFor(ErrorKind kind) { return kind == ErrorKind::kData ? 2 : 1; }
+/// Exit code of DESIGN/--help for an error kind: 1 usage or config, 2 input data, 130 interrupted
+/// (128 + SIGINT, what a shell reports for a process killed by Ctrl-C).
+inline int exitCodeFor(ErrorKind kind) {
+  if (kind == ErrorKind::kInterrupted) return 130;
+  return kind == ErrorKind::kData ? 2 : 1;
+}
 
 }  // namespace rigcal

@@ -49,6 +49,10 @@ double overallRms(const ResidualStats& r) {
   return n > 0.0 ? std::sqrt(s / n) : 0.0;
 }
 
+void throwIfCancelled(const CancelFn& cancelled, const std::string& where) {
+  if (cancelled && cancelled()) throw Error(ErrorKind::kInterrupted, "interrupted " + where);
+}
+
 std::string fmt(double v, int precision = 4) {
   std::ostringstream os;
   os.precision(precision);
@@ -89,7 +93,7 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   const auto t_start = Clock::now();
   CalibrationRun run;
   CalibrationResult& result = run.result;
-  run.capture = readCapture(config, settings.num_threads, log);
+  run.capture = readCapture(config, settings.num_threads, log, settings.cancelled);
   const Capture& cap = run.capture;
   result.runtime.push_back({"read, keyframes, initial trajectory", since(t_start)});
   const int M = static_cast<int>(cap.keyframe_stamps_ns.size());
@@ -108,6 +112,7 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   const auto t_initial = Clock::now();
   initial.T_B_L = initialExtrinsics(config, cap, settings.initial_guess, log);
   result.runtime.push_back({"initial extrinsics", since(t_initial)});
+  throwIfCancelled(settings.cancelled, "after the initial extrinsics");
   for (int k = 0; k < K; ++k) {
     const LidarSettings* ls = config.lidar(cap.lidars[k].name);
     PointNoiseModel model;
@@ -128,6 +133,7 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   AssociationResult last;
   double t_assoc = 0.0;
   const AssociateFn associate = [&](const RigState& state, int round) {
+    throwIfCancelled(settings.cancelled, "before association round " + std::to_string(round + 1));
     const auto t0 = Clock::now();
     in.T_W_B = state.T_W_B;
     in.T_B_L = state.T_B_L;
@@ -142,6 +148,7 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   ScheduleSettings schedule = settings.schedule;
   schedule.stage.noise_sigma_m = sigma;
   schedule.stage.num_threads = settings.num_threads;
+  schedule.stage.lm.cancelled = settings.cancelled;
 
   // Before: the coarse association at the initial state.
   const Features before_features = associate(initial, 0);
@@ -167,6 +174,7 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
     result.history.push_back(h);
     if (log) log(h.name + ": " + r.lm.briefReport());
   }
+  throwIfCancelled(settings.cancelled, "after the optimisation");
   const RigState& state = sr.state;
 
   // After: the finest association at the final state.
@@ -254,6 +262,7 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
     }
   }
   result.runtime.push_back({"covariance", since(t_cov)});
+  throwIfCancelled(settings.cancelled, "after the covariance");
   for (const auto& w : cap.warnings) result.warnings.push_back(w);
   if (!sr.converged) result.warnings.push_back("the last joint stage did not converge");
   result.status = degenerate ? CalibrationStatus::kDegenerate
@@ -263,6 +272,7 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   run.before = mergeClouds(cap, initial.T_W_B, initial.T_B_L);
   run.after = mergeClouds(cap, state.T_W_B, state.T_B_L);
   result.runtime.push_back({"merged maps", since(t_merge)});
+  throwIfCancelled(settings.cancelled, "after the merged maps");
   result.config_echo["config"] = fs::absolute(config.source_path).lexically_normal().string();
   result.config_echo["data"] = fs::absolute(config.data_dir).lexically_normal().string();
   result.config_echo["base_lidar"] = config.base_lidar;
@@ -274,7 +284,8 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   return run;
 }
 
-std::vector<std::string> writeOutputs(const CalibrationRun& run, const std::string& out_dir) {
+std::vector<std::string> writeOutputs(const CalibrationRun& run, const std::string& out_dir,
+                                      const CancelFn& cancelled) {
   const fs::path out = fs::absolute(out_dir).lexically_normal();
   const fs::path parent = out.parent_path();
   std::error_code ec;
@@ -287,7 +298,9 @@ std::vector<std::string> writeOutputs(const CalibrationRun& run, const std::stri
   if (ec) throw Error(ErrorKind::kUsage, tmp.string(), "cannot create: " + ec.message());
   std::vector<std::string> files;
   try {
+    throwIfCancelled(cancelled, "before writing " + out.string());
     files = io::writeOutputs(run.result, run.before, run.after, tmp.string());
+    throwIfCancelled(cancelled, "while writing " + out.string() + " (nothing was moved into place)");
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;

@@ -22,6 +22,9 @@ struct CalibrateSettings {
   CovarianceSettings covariance;       ///< observability limits
   InitialGuessSettings initial_guess;  ///< automatic initial extrinsics (`auto`, static captures)
   int num_threads = 1;
+  /// Cancellation (SIGINT in the app): polled between scan files, at every stage boundary and
+  /// before every LM iteration; true aborts with rigcal::Error of kind kInterrupted. Empty: never.
+  CancelFn cancelled;
 };
 
 struct CalibrationRun {
@@ -36,7 +39,10 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
 
 /// Writes every output file into a fresh temporary directory beside out_dir, then replaces out_dir
 /// with it in one rename; an earlier OUT is untouched when anything fails. Returns the final paths.
-std::vector<std::string> writeOutputs(const CalibrationRun& run, const std::string& out_dir);
+/// `cancelled` is polled once the files are written, before the rename: true removes the temporary
+/// directory and throws kInterrupted (OUT untouched). On any exception the temporary directory goes.
+std::vector<std::string> writeOutputs(const CalibrationRun& run, const std::string& out_dir,
+                                      const CancelFn& cancelled = {});
 
 /// `rigcal report OUT`: rebuilds OUT/report.txt and report.html from OUT/results.yaml and the
 /// capture (the config recorded in the results, or config_path when given). Returns the paths.

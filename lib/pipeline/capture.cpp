@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 
 #include "io/error.h"
@@ -24,10 +25,16 @@ std::vector<std::string> orderedNames(const Config& config) {
   return names;
 }
 
-std::vector<Scan> readAll(const Config& config, const LidarFiles& files, LidarCapture* out) {
+void throwIfCancelled(const CancelFn& cancelled, const std::string& where) {
+  if (cancelled && cancelled()) throw Error(ErrorKind::kInterrupted, "interrupted " + where);
+}
+
+std::vector<Scan> readAll(const Config& config, const LidarFiles& files, LidarCapture* out,
+                          const CancelFn& cancelled) {
   std::vector<Scan> scans;
   scans.reserve(files.files.size());
   for (const auto& f : files.files) {
+    throwIfCancelled(cancelled, "while reading " + files.dir);
     ReadOptions options = config.readOptions(files.name);
     options.stamp_ns = f.stamp_ns;
     PointFileResult r = readPointFile(f.path, options);
@@ -61,7 +68,7 @@ std::vector<SE3> icpTrajectory(const Config& config, const std::vector<std::stri
 
 }  // namespace
 
-Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log) {
+Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log, const CancelFn& cancelled) {
   const std::vector<std::string> names = orderedNames(config);
   const SweepListing listing = listSweepDirectory(config.data_dir, names);
   Capture cap;
@@ -73,7 +80,7 @@ Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log)
       throw Error(ErrorKind::kData, config.data_dir, "no folder for lidar '" + names[k] + "'");
     LidarCapture lc;
     lc.name = names[k];
-    all[k] = readAll(config, *it, &lc);
+    all[k] = readAll(config, *it, &lc, cancelled);
     cap.lidars.push_back(std::move(lc));
     if (log)
       log("read " + names[k] + ": " + std::to_string(cap.lidars.back().files) + " scans, " +
@@ -111,6 +118,7 @@ Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log)
     base_poses = base.size() > 1 ? icpTrajectory(config, names, all, log, &cap) : std::vector<SE3>{SE3::Identity()};
   }
 
+  throwIfCancelled(cancelled, "after the initial base trajectory");
   std::vector<Keyframe> keyframes;
   if (config.capture.mode == CaptureMode::kStatic) {
     keyframes.push_back(Keyframe{0, base_stamps.front(), SE3::Identity()});
@@ -144,8 +152,8 @@ Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log)
       cap.lidars[k].keyframe.push_back(static_cast<int>(kf));
     }
     if (best.empty())
-      throw Error(ErrorKind::kData, config.data_dir + "/" + names[k],
-                  "no scan of lidar '" + names[k] + "' is within " + std::to_string(max_dt / 1e6) +
+      throw Error(ErrorKind::kData, (std::filesystem::path(config.data_dir) / names[k]).lexically_normal().string(),
+                  "no scan of lidar '" + names[k] + "' is within " + std::to_string(max_dt / 1'000'000) +
                       " ms of a base keyframe (are the stamps on the same clock?)");
     if (!a.unassigned.empty())
       cap.warnings.push_back(names[k] + ": " + std::to_string(a.unassigned.size()) +

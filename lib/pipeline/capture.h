@@ -16,6 +16,8 @@ namespace rigcal {
 
 /// Progress messages for the command line (the pipeline itself never prints).
 using LogFn = std::function<void(const std::string&)>;
+/// Cancellation check (true: stop); empty never cancels.
+using CancelFn = std::function<bool()>;
 
 struct LidarCapture {
   std::string name;
@@ -34,7 +36,9 @@ struct Capture {
   std::vector<std::string> warnings;
 };
 
-/// Reads the capture. Throws rigcal::Error (kConfig / kData) with the offending file or key.
-Capture readCapture(const Config& config, int num_threads, const LogFn& log = {});
+/// Reads the capture. Throws rigcal::Error (kConfig / kData) with the offending file or key, and
+/// kInterrupted when `cancelled` returns true (polled between scan files and steps).
+Capture readCapture(const Config& config, int num_threads, const LogFn& log = {},
+                    const CancelFn& cancelled = {});
 
 }  // namespace rigcal

@@ -70,6 +70,14 @@ inline std::string cachedCapture(const std::string& name, const std::string& opt
   if (!error->empty()) return "";
   fs::rename(tmp, dst, ec);  // fails when another process was first: use theirs
   if (ec) fs::remove_all(tmp, ec);
+  // Captures of earlier builds (same name, other key) go.
+  for (fs::directory_iterator it(cache, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string f = it->path().filename().string();
+    if (f.rfind(name + "_", 0) == 0 && f.find(".tmp-") == std::string::npos && it->path() != dst) {
+      std::error_code rec;
+      fs::remove_all(it->path(), rec);
+    }
+  }
   fs::remove(tmp.string() + ".simulate.log", ec);
   return dst.string();
 }
