@@ -178,6 +178,33 @@ def render_solver(j):
                             "4point", "plane_adjustment"], rows))
     lines.append("")
     lines.append(f"Suite wall time {j['total_s']:.0f} s.")
+    lines.append("")
+    lines.append("**Against the issue's claims** (computed from these numbers by the script):")
+    lines.append("")
+    meth, pairs = j["methods"], j["pairs"]
+
+    def check(ok, text):
+        lines.append(f"- {'holds' if ok else '**does not hold**'}: {text}")
+
+    if "4point" in pairs:
+        check(pairs["4point"]["speedup"] >= 5, f"joint iteration >= 5x faster than 4-point: {pairs['4point']['speedup']:.1f}x")
+    if "per_point" in pairs:
+        check(pairs["per_point"]["speedup"] >= 50,
+              f"joint iteration >= 50x faster than per-point: {pairs['per_point']['speedup']:.0f}x")
+    r = meth["rigcal"]
+    for b in ("per_point", "4point", "plane_adjustment"):
+        if b not in meth:
+            continue
+        m = meth[b]
+        tol = 1e-9
+        ok = r["max_error_deg"] <= m["max_error_deg"] + tol and r["max_error_m"] <= m["max_error_m"] + tol
+        check(ok, f"rigcal at least as accurate as `{b}`: {r['max_error_deg']:.4f} deg / {1e3 * r['max_error_m']:.2f} mm "
+                  f"vs {m['max_error_deg']:.4f} deg / {1e3 * m['max_error_m']:.2f} mm")
+    if "plane_adjustment" in pairs:
+        check(pairs["plane_adjustment"]["speedup"] > 1,
+              f"plane adjustment slower per iteration: {pairs['plane_adjustment']['speedup']:.1f}x")
+    if rig:
+        check(max(rig) / min(rig) <= 1.2, f"rigcal time per feature flat within 20 % over N: {100 * (max(rig) / min(rig) - 1):.0f} %")
     return "\n".join(lines)
 
 
@@ -250,6 +277,130 @@ is shared with other builds, so wall time mostly measures the load. The per-poin
 full solve on the sample sweep is skipped when its per-iteration work (sum over features of N_f^2)
 is over the budget: its J and H are rigcal's to 1e-7, so its LM path is rigcal's; its pair timing
 (one iteration) is still measured.
+"""
+
+PROSE_COMPONENTS = """## Component micro-benchmarks (hand-run, not generated)
+
+Kept from the earlier hand-written document: Google benchmarks of single components, with the
+commands that produced them (not re-run by this script).
+
+### Association (Google benchmark)
+
+Voxel association of the sample sweep (car-roof-4 in the room, 24 stops, 931 571 points; the
+sweep of `sample_data/`, regenerated in-process with its simulator settings), at the true state,
+default settings. Command (Release build, 2-core machine shared with other builds while measured,
+so CPU time is the reliable column):
+
+```
+build-vox/bin/bench_association --benchmark_min_time=2
+```
+
+| benchmark | real [ms] | CPU [ms] | points/s (CPU) | features |
+|---|---|---|---|---|
+| fresh, 1 thread, fine round (L = 1 m, 1/25) | 113 | 113 | 8.2 M | 1413 |
+| fresh, 2 threads, fine round | 154 | 75 | - (machine loaded) | 1413 |
+| fresh, 1 thread, coarse round (L = 2 m, 1/16) | 195 | 104 | 9.0 M | 889 |
+| grid reused (state unchanged), 1 thread | 131 | 89 | 10.4 M | 1413 |
+| grid reused, 2 threads | 142 | 47 | - (machine loaded) | 1413 |
+
+The grid build is about 25 ms of the fresh 1-thread run; the rest is the cut (plane tests,
+trimming, lidar-frame clusters and noise moments for every clustered point).
+
+**Ratio against a k-d tree** (the work an ICP-based calibrator does per iteration):
+`BM_KdTreeBuildAndQuery5` builds a PCL KdTreeFLANN (`lib/io/nearest_neighbors.h`) over the same
+931 571 world points and queries the 5 nearest neighbours of each. Measured in one process with
+
+```sh
+build/bin/bench_association --benchmark_filter='Fresh/threads:1/round:1|KdTree'
+```
+
+| run | CPU time | points/s (CPU) |
+|---|---|---|
+| association, fresh grid, 1 thread, fine round | 161 ms | 5.8 M |
+| k-d tree build + 5-NN of every point | 1 992 ms | 0.47 M |
+
+Association is **12x** faster than one k-d-tree pass over the same points (CPU time; the machine
+was at load average ~11 from parallel builds, so wall times, 1.9 s and 24 s, are not meaningful).
+
+### Registration (Google benchmark)
+
+FS3R against Umeyama/SVD (Eigen `JacobiSVD` of the 3x3) and Horn's 4x4 symmetric eigen-solver
+(Eigen `SelfAdjointEigenSolver<Matrix4d>`), and the Cayley n-D solver against n-D Umeyama/SVD.
+Command (Release flags `-O3 -DNDEBUG`, 2-core 2.6 GHz machine shared with other builds while
+measured, load average ~6, so the CPU column is the reliable one):
+
+```
+build-reg/bin/bench_registration --benchmark_min_time=0.2
+```
+
+(The tables came from the same source compiled by hand with the same flags, because the shared
+tree's pipeline target did not link at that moment; `bench_registration` uses core only. A later
+spot check with `build-reg/bin/bench_registration` gave FS3R 192 ns / SVD 721 ns / Horn 778 ns per
+solve (ratio 0.27) and, at n = 30, SVD 0.62 ms / Cayley one-shot 1.02 ms: under this load the n-D
+ratios move by +-50 %, the 3-D solve ratio by a few per cent.)
+
+**3-D, solve only** (rotation from a precomputed cross-covariance H; independent of N):
+
+| solver | CPU per solve | ratio to SVD |
+|---|---|---|
+| FS3R (`fs3rRotation`, Algorithm 1 + 2 Newton steps) | 190 ns | **0.25** |
+| Umeyama/SVD (`umeyamaRotation3`) | 745 ns | 1 |
+| Horn 4x4 eigen (`hornRotation3`) | 800 ns | 1.07 |
+
+**3-D, total** (weighted centroids + H + solve + translation), CPU time:
+
+| N | FS3R | SVD | Horn | FS3R / SVD |
+|---|---|---|---|---|
+| 10 | 0.30 us | 0.85 us | 0.93 us | 0.35 |
+| 100 | 1.33 us | 1.89 us | 1.96 us | 0.70 |
+| 1 000 | 11.7 us | 11.6 us | 12.3 us | 1.0 |
+| 10 000 | 114 us | 114 us | 116 us | 1.0 |
+| 100 000 | 3.47 ms | 3.70 ms | 4.22 ms | 0.94 |
+
+The paper claims FS3R takes 50-80 % of the SVD's time. On this machine the solve itself takes
+**25 %** of the SVD's (better than claimed); in total the gain is 65 % at N = 10, 30 % at N = 100
+and vanishes from N ~ 1000 on, where building H (O(N)) dominates both. Horn is 7 % slower than the
+SVD, as the paper says of EIG.
+
+**n-D, N = 1000 points**, total time of one registration (centroids, moments, solve), CPU:
+
+| n | SVD | Cayley one-shot (eq. 15-17, Lyapunov solve) | Cayley refined (default, 4 steps) | Cayley one-shot, dense normal equations (eq. 15-16) |
+|---|---|---|---|---|
+| 3 | 19.0 us | 36.8 us (1.9x) | 135 us (7.1x) | 35.3 us (1.9x) |
+| 6 | 35.9 us | 57.1 us (1.6x) | 215 us (6.0x) | 55.3 us (1.5x) |
+| 10 | 65.8 us | 120 us (1.8x) | 458 us (7.0x) | 120 us (1.8x) |
+| 20 | 240 us | 320 us (1.3x) | 1.48 ms (6.2x) | 784 us (3.3x) |
+| 30 | 643 us | 707 us (1.1x) | 3.55 ms (5.5x) | 4.31 ms (6.7x) |
+
+The paper claims the Cayley solver is faster than SVD below n ~ 100. **Refuted on this machine**:
+with Eigen's SVD the one-shot Cayley solve is 1.1-1.9x slower for n = 3..30, the paper's dense
+normal equations (O(n^6)) lose by 6.7x at n = 30, and the refined solver that actually reaches
+the SVD's loss (docs/registration.md) is 5.5-7x slower. The O(n^3) Lyapunov form closes the gap
+as n grows (1.1x at n = 30). What the Cayley solver offers over SVD is its closed-form covariance.
+"""
+
+PROSE_MISSING = """## Missing, and where the numbers are weak
+
+- The per-point baseline's **full solve** on the sample sweep is skipped (about 70 s CPU per
+  iteration, sum N_f^2 = 4.3e9; budget 2e9): its top-level `max_error_*_per_point` keys are absent
+  in the full run's JSON (present in `--quick`). Its J/H equal rigcal's (unit test), so its errors
+  would be rigcal's.
+- Accuracy on the sample sweep is of one joint solve on one coarse association from the 3 deg start
+  (errors of about 0.15 deg / 9 mm for rigcal and plane adjustment); `rigcal calibrate` with its
+  three re-association rounds reaches 0.05 deg / 5 mm (tests/integration/test_calibrate_sample.cpp).
+  The comparison is fair (every method the same association and start), not end-to-end.
+- The Cramer-Rao test uses the simulator's plane_id association and isotropic noise of one sigma
+  (see above), not the voxel association and the range/angle noise model.
+- rigcal's joint iteration grows with the keyframes faster than plane adjustment's: its H per
+  feature is dense over the feature's V observations (O(V^2) 6x6 blocks) and the pose system is
+  solved densely, while Ceres eliminates the planes and keeps the pose system sparse; in the
+  keyframe table the two come close at 160 keyframes.
+- The N-flatness of rigcal's per-feature time is measured on a shared, loaded machine; the
+  spread is not monotone in N (earlier runs: 4 % to 30 %).
+- GICP-based calibration and the pipeline breakdown are B2's suites (rendered below when present).
+- Scaling runs against keyframes and features are on the synthetic scene with 10 points per
+  cluster; the per-point / 4-point / plane-adjustment columns stop where their one iteration
+  would exceed the budget (`scaling_max_pairs` 1e8 pair terms, `scaling_max_plane_points` 1e6).
 """
 
 PROSE_CRB = """## Cramer-Rao bound
@@ -336,12 +487,14 @@ def main():
     doc.append(render_solver(j) if j is not None else f"Not run: {err}.")
     doc.append("")
     doc.append(PROSE_CRB)
+    doc.append(PROSE_MISSING)
     for suite in SUITES[1:]:
         cmd, j, err, _ = results[suite]
         doc.append(f"## {suite.capitalize()} suite\n")
         doc.append(render_generic(j) if j is not None else
                    f"Pending: `rigcal bench --suite {suite}` did not produce output ({err}).")
         doc.append("")
+    doc.append(PROSE_COMPONENTS)
     with open(args.out, "w") as f:
         f.write("\n".join(doc).rstrip() + "\n")
     print(f"wrote {args.out}", file=sys.stderr)
