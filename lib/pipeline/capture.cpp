@@ -47,6 +47,11 @@ std::vector<Scan> readAll(const Config& config, const LidarFiles& files, LidarCa
   return scans;
 }
 
+// Scan i of `scans` for the capture: moved out on its last use (uses[i] counts them down), copied before.
+Scan takeScan(std::vector<Scan>& scans, std::size_t i, std::vector<int>* uses) {
+  return --(*uses)[i] == 0 ? std::move(scans[i]) : scans[i];
+}
+
 // The initial base trajectory (rig_odometry.h): scan-to-map ICP over the base scans (shared with
 // the per-lidar odometry of the automatic initial guess), or, where the base alone does not
 // connect them, over the scans of all lidars merged through their initial extrinsics.
@@ -125,10 +130,13 @@ Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log,
   } else {
     keyframes = selectKeyframes(base_stamps, base_poses, config.keyframes);
   }
+  // Scans move into the capture on their last use (memory: a copy of every scan doubled the peak).
+  std::vector<int> base_uses(base.size(), 0);
+  for (const auto& kf : keyframes) ++base_uses[kf.base_scan];
   for (const auto& kf : keyframes) {
     cap.keyframe_stamps_ns.push_back(kf.stamp_ns);
     cap.T_W_B.push_back(kf.T_W_B);
-    cap.lidars[0].scans.push_back(base[kf.base_scan]);
+    cap.lidars[0].scans.push_back(takeScan(all[0], kf.base_scan, &base_uses));
     cap.lidars[0].keyframe.push_back(static_cast<int>(cap.keyframe_stamps_ns.size()) - 1);
   }
 
@@ -147,8 +155,10 @@ Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log,
       auto it = best.find(s.keyframe);
       if (it == best.end() || std::llabs(s.dt_ns) < std::llabs(it->second.dt_ns)) best[s.keyframe] = s;
     }
+    std::vector<int> uses(all[k].size(), 0);
+    for (const auto& [kf, s] : best) ++uses[s.scan];
     for (const auto& [kf, s] : best) {
-      cap.lidars[k].scans.push_back(all[k][s.scan]);
+      cap.lidars[k].scans.push_back(takeScan(all[k], s.scan, &uses));
       cap.lidars[k].keyframe.push_back(static_cast<int>(kf));
     }
     if (best.empty())
