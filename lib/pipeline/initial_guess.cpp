@@ -95,13 +95,33 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
     };
     tryGuesses(guesses, i >= 2);
     if (!best_angle_ok || best_share < 0.5) {
-      std::vector<SE3> more;
+      // The candidates (with this step's expected angle where one is known), first each a short
+      // coarse ICP; the few best by (consistent angle, inlier share) then the full one.
+      struct Quick {
+        SE3 start;
+        bool angle_ok;
+        double share;
+      };
+      std::vector<Quick> quick;
+      IcpSettings coarse = s.icp;
+      coarse.source_voxel_m = std::max(0.3, s.icp.source_voxel_m);
+      coarse.max_iterations = s.candidate_iterations;
+      const double n_coarse =
+          static_cast<double>(std::max<Eigen::Index>(1, voxelDownsample(scans[i].points, coarse.source_voxel_m).cols()));
       for (const auto& c : s.first_step_candidates) {
-        // The candidate's axis with this step's expected angle where one is known.
         const Eigen::AngleAxisd aa(c.linear());
         const SE3 step = check_angle ? makeSE3(expSO3(aa.axis() * s.expected_step_angle_rad[i]), c.translation()) : c;
-        more.push_back(out.T_0_i[i - 1] * step);
+        const SE3 start = out.T_0_i[i - 1] * step;
+        const IcpResult r = icp(scans[i].points, target, start, coarse);
+        if (!usable(r)) continue;
+        quick.push_back({start, angleOk(r.T_target_source), static_cast<double>(r.inliers) / n_coarse});
       }
+      std::stable_sort(quick.begin(), quick.end(), [](const Quick& a, const Quick& b) {
+        return a.angle_ok != b.angle_ok ? a.angle_ok : a.share > b.share;
+      });
+      std::vector<SE3> more;
+      for (std::size_t q = 0; q < quick.size() && static_cast<int>(q) < s.candidates_refined; ++q)
+        more.push_back(quick[q].start);
       tryGuesses(more, false);
     }
     if (best_share < 0.0 || best_share < s.min_inlier_share) {
@@ -380,6 +400,27 @@ struct BaseMap {
   std::unique_ptr<NearestNeighbors> tree;
 };
 
+// PCA normal of each point's k-neighbourhood where it is planar (the smallest spread well below
+// the middle one); a zero column elsewhere.
+Eigen::Matrix3Xd planarNormals(const Eigen::Matrix3Xf& points, const NearestNeighbors& tree, int k) {
+  Eigen::Matrix3Xd normals = Eigen::Matrix3Xd::Zero(3, points.cols());
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    const auto nb = tree.knn(points.col(i).cast<double>(), k);
+    if (nb.size() < 5) continue;
+    Vec3 c = Vec3::Zero();
+    for (const auto& n : nb) c += points.col(n.index).cast<double>();
+    c /= static_cast<double>(nb.size());
+    Mat3 S = Mat3::Zero();
+    for (const auto& n : nb) {
+      const Vec3 d = points.col(n.index).cast<double>() - c;
+      S += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Mat3> es(S);
+    if (es.eigenvalues()(0) < 0.1 * es.eigenvalues()(1)) normals.col(i) = es.eigenvectors().col(0);
+  }
+  return normals;
+}
+
 BaseMap buildBaseMap(const Capture& cap, double voxel_m, int normal_neighbors) {
   BaseMap m;
   const LidarCapture& base = cap.lidars[0];
@@ -388,22 +429,7 @@ BaseMap buildBaseMap(const Capture& cap, double voxel_m, int normal_neighbors) {
     all = voxelDownsample(concat(all, transformed(cap.T_W_B[base.keyframe[i]], base.scans[i].points)), voxel_m);
   m.points = all;
   m.tree = std::make_unique<NearestNeighbors>(m.points);
-  m.normals = Eigen::Matrix3Xd::Zero(3, m.points.cols());
-  for (Eigen::Index i = 0; i < m.points.cols(); ++i) {
-    const auto nb = m.tree->knn(m.points.col(i).cast<double>(), normal_neighbors);
-    if (nb.size() < 5) continue;
-    Vec3 c = Vec3::Zero();
-    for (const auto& n : nb) c += m.points.col(n.index).cast<double>();
-    c /= static_cast<double>(nb.size());
-    Mat3 S = Mat3::Zero();
-    for (const auto& n : nb) {
-      const Vec3 d = m.points.col(n.index).cast<double>() - c;
-      S += d * d.transpose();
-    }
-    const Eigen::SelfAdjointEigenSolver<Mat3> es(S);
-    // Planar neighbourhood only: the smallest spread well below the middle one.
-    if (es.eigenvalues()(0) < 0.1 * es.eigenvalues()(1)) m.normals.col(i) = es.eigenvectors().col(0);
-  }
+  m.normals = planarNormals(m.points, *m.tree, normal_neighbors);
   return m;
 }
 
@@ -497,58 +523,203 @@ std::string fmt(double v, int digits = 3) {
   return dot == std::string::npos ? s : s.substr(0, dot + 1 + digits);
 }
 
+// Keyframe scans `which` of lidar k with their base poses T_W_B(j).
+struct PlacedScans {
+  std::vector<Eigen::Matrix3Xd> coarse, fine;
+  std::vector<SE3> poses;
+};
+
+PlacedScans placedScans(const Capture& cap, int k, int keyframes, double fine_voxel_m, Eigen::Index fine_points) {
+  const LidarCapture& l = cap.lidars[k];
+  const std::vector<std::size_t> which = spread(l.scans.size(), keyframes);
+  PlacedScans out;
+  for (const auto i : which) out.poses.push_back(cap.T_W_B[l.keyframe[i]]);
+  out.coarse = downsampledScans(l, which, 0.3, 1500);
+  out.fine = downsampledScans(l, which, fine_voxel_m, fine_points);
+  return out;
+}
+
+struct SearchResult {
+  OverlapResult best;       ///< after the coarse refinement (share within 0.1 m); share < 0: none
+  std::size_t winner = 0;   ///< index of the winning candidate
+  double best_coarse_share = 0.0;
+};
+
+// Scores every candidate X by a short overlap fit of the coarse scans (share within
+// static_score_distance_m), refines the best static_refine_candidates (and `always`, if given)
+// at 0.3 m then 0.1 m voxels, and returns the refined candidate with the largest share within
+// 0.1 m; with `always`, within 0.01 of it the lower candidate index wins (the caller's preferred
+// candidate first).
+SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedScans& scans, const BaseMap& map,
+                              const InitialGuessSettings& s, std::optional<std::size_t> always,
+                              double coarse_gate_m = 1.0) {
+  struct Scored {
+    OverlapResult fit;
+    std::size_t index;
+  };
+  std::vector<Scored> scored;
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+    scored.push_back({overlapFit(scans.coarse, scans.poses, map, candidates[c], s.static_candidate_iterations,
+                                 coarse_gate_m, 0.2, 0.1, s.static_score_distance_m),
+                      c});
+  std::stable_sort(scored.begin(), scored.end(),
+                   [](const Scored& x, const Scored& y) { return x.fit.share > y.fit.share; });
+  SearchResult out;
+  out.best.share = -1.0;
+  out.best_coarse_share = scored.empty() ? 0.0 : scored[0].fit.share;
+  const int refine = std::min<int>(s.static_refine_candidates, static_cast<int>(scored.size()));
+  for (std::size_t r = 0; r < scored.size(); ++r) {
+    if (static_cast<int>(r) >= refine && (!always || scored[r].index != *always)) continue;
+    OverlapResult f = overlapFit(scans.coarse, scans.poses, map, scored[r].fit.X, 30, 0.5, 0.1, 0.05, 0.1);
+    f = overlapFit(scans.fine, scans.poses, map, f.X, 30, 0.3, 0.05, 0.05, 0.1);
+    if (!f.ok) continue;
+    const bool better = out.best.share < 0.0 || f.share > out.best.share + 0.01 ||
+                        (always && f.share > out.best.share - 0.01 && scored[r].index < out.winner);
+    if (better) {
+      out.best = f;
+      out.winner = scored[r].index;
+    }
+  }
+  return out;
+}
+
 LidarInitialGuess staticSearch(const Capture& cap, int k, const std::optional<SE3>& prior,
                                const InitialGuessSettings& s, const BaseMap& map, const LogFn& log) {
   LidarInitialGuess out;
   out.name = cap.lidars[k].name;
-  const LidarCapture& l = cap.lidars[k];
-  const std::vector<std::size_t> which = spread(l.scans.size(), 1);
-  std::vector<SE3> poses;
-  for (const auto i : which) poses.push_back(cap.T_W_B[l.keyframe[i]]);
-  const auto coarse = downsampledScans(l, which, 0.3, 1500);
-  const auto fine = downsampledScans(l, which, 0.1, 20000);
+  const PlacedScans scans = placedScans(cap, k, 1, 0.1, 20000);
   const SE3 X0 = prior.value_or(SE3::Identity());
   const double radius = (prior ? s.static_search_radius_deg : 180.0) * kDeg;
   const double step = s.static_search_step_deg * kDeg;
   const int n = static_cast<int>(std::floor(radius / step));
-  struct Candidate {
-    OverlapResult fit;
-    Vec3 v;
-  };
-  std::vector<Candidate> cands;
+  std::vector<SE3> candidates;
   for (int a = -n; a <= n; ++a)
     for (int b = -n; b <= n; ++b)
       for (int c = -n; c <= n; ++c) {
         const Vec3 v = Vec3(a, b, c) * step;
-        if (v.norm() > radius + 1e-9) continue;
-        const SE3 X = makeSE3(expSO3(v) * X0.linear(), X0.translation());
-        cands.push_back({overlapFit(coarse, poses, map, X, s.static_candidate_iterations, 1.0, 0.2, 0.1,
-                                    s.static_score_distance_m),
-                         v});
+        if (v.norm() <= radius + 1e-9) candidates.push_back(makeSE3(expSO3(v) * X0.linear(), X0.translation()));
       }
-  std::sort(cands.begin(), cands.end(), [](const Candidate& x, const Candidate& y) { return x.fit.share > y.fit.share; });
+  const SearchResult found = searchCandidates(candidates, scans, map, s, std::nullopt);
   if (log)
-    log("initial guess " + out.name + ": static search over " + std::to_string(cands.size()) +
-        " rotations, best inlier share " + fmt(cands.empty() ? 0.0 : cands[0].fit.share));
-  OverlapResult best;
-  best.share = -1.0;
-  for (int i = 0; i < std::min<int>(s.static_refine_candidates, static_cast<int>(cands.size())); ++i) {
-    OverlapResult f = overlapFit(coarse, poses, map, cands[i].fit.X, 30, 0.5, 0.1, 0.05, 0.1);
-    f = overlapFit(fine, poses, map, f.X, 30, 0.3, 0.05, 0.05, 0.1);
-    if (f.ok && f.share > best.share) best = f;
-  }
+    log("initial guess " + out.name + ": static search over " + std::to_string(candidates.size()) +
+        " rotations, best inlier share " + fmt(found.best_coarse_share));
   out.method = "static search + ICP";
-  if (best.share < 0.0) {
+  if (found.best.share < 0.0) {
     out.message = "no rotation candidate converged against the base scan (do the lidars overlap?)";
     return out;
   }
   out.ok = true;
-  out.T_B_L = best.X;
-  out.score = best.share;
-  out.overlap_rmse_m = best.rmse_m;
-  out.overlap_scans = static_cast<int>(which.size());
-  out.message = "inlier share " + fmt(best.share) + " within 0.1 m, rmse " + fmt(best.rmse_m * 1000, 1) + " mm";
+  out.T_B_L = found.best.X;
+  out.score = found.best.share;
+  out.overlap_rmse_m = found.best.rmse_m;
+  out.overlap_scans = static_cast<int>(scans.poses.size());
+  out.message = "inlier share " + fmt(found.best.share) + " within 0.1 m, rmse " + fmt(found.best.rmse_m * 1000, 1) +
+                " mm";
   return out;
+}
+
+// Occupied directions of a set of unit normals (either sign): a latitude-longitude grid of
+// `cell_deg` cells, each occupied cell dilated by one cell.
+class DirectionSet {
+ public:
+  DirectionSet(const Eigen::Matrix3Xd& normals, double cell_deg) : cell_(cell_deg * kDeg) {
+    rows_ = static_cast<int>(std::ceil(M_PI / cell_));
+    cols_ = static_cast<int>(std::ceil(2.0 * M_PI / cell_));
+    std::vector<char> hit(static_cast<std::size_t>(rows_ * cols_), 0);
+    for (Eigen::Index i = 0; i < normals.cols(); ++i) {
+      if (normals.col(i).squaredNorm() < 0.5) continue;
+      hit[cell(normals.col(i))] = 1;
+      hit[cell(-normals.col(i))] = 1;
+    }
+    occupied_.assign(hit.size(), 0);
+    for (int r = 0; r < rows_; ++r)
+      for (int c = 0; c < cols_; ++c) {
+        if (!hit[static_cast<std::size_t>(r * cols_ + c)]) continue;
+        for (int dr = -1; dr <= 1; ++dr)
+          for (int dc = -1; dc <= 1; ++dc) {
+            const int rr = std::clamp(r + dr, 0, rows_ - 1), cc = (c + dc + cols_) % cols_;
+            occupied_[static_cast<std::size_t>(rr * cols_ + cc)] = 1;
+          }
+      }
+  }
+  bool contains(const Vec3& n) const { return occupied_[cell(n)] != 0; }
+
+ private:
+  std::size_t cell(const Vec3& n) const {
+    const int r = std::clamp(static_cast<int>(std::acos(std::clamp(n.z(), -1.0, 1.0)) / cell_), 0, rows_ - 1);
+    const int c = std::clamp(static_cast<int>((std::atan2(n.y(), n.x()) + M_PI) / cell_), 0, cols_ - 1);
+    return static_cast<std::size_t>(r * cols_ + c);
+  }
+  double cell_;
+  int rows_ = 0, cols_ = 0;
+  std::vector<char> occupied_;
+};
+
+// Rotation candidates for X when the motions cannot give one (the lidar's own odometry slipped):
+// surface normals do not depend on the translation, so every rotation R of a cubic grid over all
+// of SO(3) is scored by the share of the lidar's planar normals, from keyframes spread over the
+// sweep and turned into the world by R_W_B(j) R, that point along a direction the base map has
+// (DirectionSet). A room's normals are symmetric under some turns, so the best `count` local
+// maxima at least `separation_deg` apart are returned, for the overlap fit to tell apart.
+std::vector<Mat3> normalRotationCandidates(const Capture& cap, int k, const BaseMap& map,
+                                           const InitialGuessSettings& s) {
+  const LidarCapture& l = cap.lidars[k];
+  const DirectionSet base(map.normals, s.normal_search_cell_deg);
+  std::vector<Vec3> local;     // lidar normals, lidar frame
+  std::vector<Mat3> to_world;  // R_W_B(j) of the keyframe each came from
+  for (const std::size_t i : spread(l.scans.size(), s.normal_search_keyframes)) {
+    const Eigen::Matrix3Xf pts = voxelDownsample(l.scans[i].points, 0.2);
+    const NearestNeighbors tree(pts);
+    const Eigen::Matrix3Xd n = planarNormals(pts, tree, 12);
+    const Eigen::Index stride = std::max<Eigen::Index>(1, n.cols() / 300);
+    for (Eigen::Index c = 0; c < n.cols(); c += stride) {
+      if (n.col(c).squaredNorm() < 0.5) continue;
+      local.push_back(n.col(c));
+      to_world.push_back(cap.T_W_B[l.keyframe[i]].linear());
+    }
+  }
+  struct Scored {
+    double score;
+    Mat3 R;
+  };
+  std::vector<Scored> scored;
+  const double step = s.normal_search_step_deg * kDeg;
+  const int n = static_cast<int>(std::floor(M_PI / step));
+  for (int a = -n; a <= n; ++a)
+    for (int b = -n; b <= n; ++b)
+      for (int c = -n; c <= n; ++c) {
+        const Vec3 v = Vec3(a, b, c) * step;
+        if (v.norm() > M_PI + 1e-9) continue;
+        const Mat3 R = expSO3(v);
+        int hits = 0;
+        for (std::size_t q = 0; q < local.size(); ++q) hits += base.contains(to_world[q] * (R * local[q]));
+        scored.push_back({local.empty() ? 0.0 : static_cast<double>(hits) / local.size(), R});
+      }
+  std::stable_sort(scored.begin(), scored.end(), [](const Scored& x, const Scored& y) { return x.score > y.score; });
+  std::vector<Mat3> out;
+  for (const Scored& c : scored) {
+    if (static_cast<int>(out.size()) >= s.normal_search_candidates) break;
+    bool far = true;
+    for (const Mat3& R : out) far = far && Eigen::AngleAxisd(R.transpose() * c.R).angle() >= s.normal_search_separation_deg * kDeg;
+    if (far) out.push_back(c.R);
+  }
+  return out;
+}
+
+// The dominant axis of a sequence of rotations: the largest eigenvector of sum w w^T over their
+// rotation vectors w = Log(R), signed along their sum; nullopt when they barely rotate.
+std::optional<Vec3> principalAxis(const std::vector<Mat3>& rotations) {
+  Mat3 S = Mat3::Zero();
+  for (const Mat3& R : rotations) {
+    const Vec3 w = logSO3(R);
+    S += w * w.transpose();
+  }
+  if (S.trace() < std::pow(1.0 * kDeg, 2)) return std::nullopt;
+  const Eigen::SelfAdjointEigenSolver<Mat3> es(S);
+  const Vec3 e = es.eigenvectors().col(2);
+  double along = 0.0;
+  for (const Mat3& R : rotations) along += e.dot(logSO3(R));
+  return along < 0.0 ? Vec3(-e) : e;
 }
 
 }  // namespace
@@ -616,28 +787,82 @@ LidarInitialGuess estimateInitialExtrinsic(const Capture& cap, int k, const std:
         fmt(refined.rotation_rms_deg) + " deg / " + fmt(refined.translation_rms_m * 1000, 1) + " mm (" +
         closed.message + ")");
 
-  // 3. Overlap ICP of the lidar's keyframe scans against the base map, jointly over X.
-  const std::vector<std::size_t> which = spread(l.scans.size(), s.overlap_keyframes);
-  std::vector<SE3> poses;
-  for (const auto i : which) poses.push_back(cap.T_W_B[l.keyframe[i]]);
-  const auto src = downsampledScans(l, which, std::max(0.05, s.overlap_icp.source_voxel_m), 4000);
-  const OverlapResult fit =
-      overlapFit(src, poses, map, refined.X, s.overlap_icp.max_iterations, s.overlap_icp.max_correspondence_distance_m,
-                 s.overlap_icp.min_correspondence_distance_m, s.overlap_icp.huber_delta_m, 0.1);
-  const bool accept = fit.ok && rotationDistance(fit.X, refined.X) < s.overlap_max_rotation_deg * kDeg &&
-                      translationDistance(fit.X, refined.X) < s.overlap_max_translation_m;
-  out.method = accept ? "hand-eye + overlap ICP" : "hand-eye";
-  if (accept) {
-    out.T_B_L = fit.X;
-    out.overlap_rmse_m = fit.rmse_m;
-    out.overlap_scans = static_cast<int>(which.size());
-    out.score = fit.share;
+  // 3. Candidates. A turntable (or a vehicle on a plane) turns about one axis a, and A X = X B
+  // then fixes the rotation about a only through the wobble and the translations, which can be
+  // weak (mid100-avia: units 6 cm apart) or wrong where the lidar's odometry slipped: the hand-eye
+  // may land anywhere on the circle R_a(phi) R_0, R_0 the smallest rotation taking the lidar's
+  // sweep axis b onto a (A = X B X^-1 gives Log R_A = R_X Log R_B). So every phi on a grid is a
+  // candidate beside the hand-eye result (candidate 0, preferred on ties), translation from the
+  // hand-eye equations for that rotation; each is scored by how well the lidar's keyframe scans,
+  // placed through T_W_B(j) X, fit the base map (searchCandidates).
+  std::vector<SE3> candidates = {refined.X};
+  std::vector<std::string> origin = {"hand-eye"};
+  std::vector<Mat3> steps_A, steps_B;
+  for (std::size_t i = 1; i < odo.T_0_i.size(); ++i) {
+    steps_A.push_back((T_W_B[i - 1].inverse() * T_W_B[i]).linear());
+    steps_B.push_back((odo.T_0_i[i - 1].inverse() * odo.T_0_i[i]).linear());
   }
+  const std::optional<Vec3> axis_a = principalAxis(steps_A), axis_b = principalAxis(steps_B);
+  if (axis_a && axis_b) {
+    const Mat3 R0 = Eigen::Quaterniond::FromTwoVectors(*axis_b, *axis_a).toRotationMatrix();
+    const int n = std::max(1, static_cast<int>(std::lround(360.0 / s.axis_search_step_deg)));
+    for (int q = 0; q < n; ++q) {
+      const Mat3 R = expSO3(*axis_a * (2.0 * M_PI * q / n)) * R0;
+      Vec3 t = handEyeTranslation(pairs, R, Vec3::Zero());
+      if (!t.allFinite() || t.norm() > s.max_rig_extent_m) t = Vec3::Zero();
+      candidates.push_back(makeSE3(R, t));
+      origin.push_back("sweep-axis search");
+    }
+  }
+  // Odometry that slipped leaves a large hand-eye residual: then also the rotations whose normals
+  // fit the base map's (translation from zero; the overlap fit's gate reaches the lever arm).
+  const bool slipped = refined.rotation_rms_deg > s.max_hand_eye_rotation_rms_deg;
+  if (slipped) {
+    const std::vector<Mat3> by_normals = normalRotationCandidates(cap, k, map, s);
+    for (const Mat3& R : by_normals) {
+      candidates.push_back(makeSE3(R, Vec3::Zero()));
+      origin.push_back("surface-normal search");
+    }
+    if (log)
+      log("initial guess " + l.name + ": hand-eye residual " + fmt(refined.rotation_rms_deg) +
+          " deg (the lidar's odometry slipped): " + std::to_string(by_normals.size()) +
+          " rotations from the surface normals added");
+  }
+  const PlacedScans scans =
+      placedScans(cap, k, s.overlap_keyframes, std::max(0.05, s.overlap_icp.source_voxel_m), 4000);
+  const SearchResult found =
+      searchCandidates(candidates, scans, map, s, std::size_t{0}, slipped ? 0.5 * s.max_rig_extent_m : 1.0);
+  if (found.best.share < 0.0) {
+    out.method = "hand-eye";
+    out.ok = true;
+    out.message = refined.message + "; " + closed.message + "; no overlap fit converged against the base map";
+    return out;
+  }
+  // 4. The full overlap ICP from the winner (finer gate, more iterations).
+  const SE3 start = found.best.X;
+  const OverlapResult fit =
+      overlapFit(scans.fine, scans.poses, map, start, s.overlap_icp.max_iterations,
+                 s.overlap_icp.max_correspondence_distance_m, s.overlap_icp.min_correspondence_distance_m,
+                 s.overlap_icp.huber_delta_m, 0.1);
+  const bool keep_fit = fit.ok && fit.share >= found.best.share - 0.01 &&
+                        rotationDistance(fit.X, start) < s.overlap_max_rotation_deg * kDeg &&
+                        translationDistance(fit.X, start) < s.overlap_max_translation_m;
+  const OverlapResult& final_fit = keep_fit ? fit : found.best;
+  const bool from_hand_eye = found.winner == 0;
+  out.method = from_hand_eye ? "hand-eye + overlap ICP" : "hand-eye + " + origin[found.winner] + " + overlap ICP";
+  out.T_B_L = final_fit.X;
+  out.overlap_rmse_m = final_fit.rmse_m;
+  out.overlap_scans = static_cast<int>(scans.poses.size());
+  out.score = final_fit.share;
   out.ok = true;
-  out.message = refined.message + "; " + closed.message +
-                (accept ? "; overlap ICP over " + std::to_string(which.size()) + " scans, rmse " +
-                              fmt(fit.rmse_m * 1000, 1) + " mm, inlier share " + fmt(fit.share)
-                        : "; overlap ICP not accepted (moved too far or too few inliers)");
+  out.message = refined.message + "; " + closed.message + "; " +
+                (from_hand_eye ? std::string("hand-eye result fits best")
+                               : "rotation from the " + origin[found.winner] + " (" +
+                                     fmt(rotationDistance(found.best.X, refined.X) / kDeg, 1) +
+                                     " deg from the hand-eye result, best of " + std::to_string(candidates.size()) +
+                                     " candidates)") +
+                "; overlap ICP over " + std::to_string(scans.poses.size()) + " scans, rmse " +
+                fmt(final_fit.rmse_m * 1000, 1) + " mm, inlier share " + fmt(final_fit.share);
   if (refined.status == HandEyeStatus::kDegenerate) out.message += "; " + closed.message;
   return out;
 }

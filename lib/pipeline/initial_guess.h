@@ -4,8 +4,10 @@
 // code that builds the base trajectory), the relative motions A (base) and B (lidar) give the
 // hand-eye equation A X = X B for X = T_B_L, solved in closed form (rotation through the
 // SE(3) -> SO(4) map of nd-rigid-registration-cayley-covariance.md eq. 48-51, translation by
-// linear least squares), refined by robust nonlinear least squares (Ceres, Huber), and finished by
-// a short ICP of the lidar's keyframe scans against the base map.
+// linear least squares), refined by robust nonlinear least squares (Ceres, Huber); then the
+// hand-eye result and the rotations about the sweep axis (which the motions of a turntable fix
+// only weakly) are scored by fitting the lidar's keyframe scans to the base map, and the best is
+// finished by a short ICP against the base map.
 // Static captures (one keyframe): a coarse search over rotations around the given guess (or over
 // all of SO(3)), each candidate scored by a short ICP against the base scan, then a full ICP.
 //
@@ -52,6 +54,10 @@ struct OdometrySettings {
   double step_angle_tolerance_deg = 1.5;  ///< [deg]
   /// An ICP step whose inliers are below this share of the downsampled scan is a failure [-].
   double min_inlier_share = 0.0;
+  /// Candidates are first each run this many iterations on a >= 0.3 m voxel subsample; the best
+  /// candidates_refined of them (consistent angle first, then inlier share) get the full ICP.
+  int candidate_iterations = 8;  ///< [iterations]
+  int candidates_refined = 4;    ///< [candidates]
 };
 
 struct OdometryResult {
@@ -139,16 +145,36 @@ struct InitialGuessSettings {
     return s;
   }();
   double base_map_voxel_m = 0.1;  ///< voxel of the base map for the overlap ICP [m]
-  /// An overlap ICP result moving the hand-eye estimate by more than this is discarded [deg], [m].
+  /// Sweep captures: candidates R_a(phi) R_0 about the sweep axis every this many degrees, beside
+  /// the hand-eye result, scored against the base map [deg].
+  double axis_search_step_deg = 10.0;
+  /// The largest lever arm expected on a rig: a candidate's hand-eye translation longer than this
+  /// is replaced by zero; half of it is the first gate of the candidates' overlap fit once the
+  /// odometry slipped (their translation starts at zero) [m].
+  double max_rig_extent_m = 4.0;
+  /// A refined hand-eye rotation residual above this means the lidar's odometry slipped; then
+  /// rotations from a search over SO(3) matching surface normals to the base map's join the
+  /// candidates: a cubic grid of normal_search_step_deg, normals of normal_search_keyframes
+  /// scans, lat-long direction cells of normal_search_cell_deg, the best normal_search_candidates
+  /// at least normal_search_separation_deg apart [deg], [scans], [deg], [candidates], [deg].
+  double max_hand_eye_rotation_rms_deg = 1.0;
+  double normal_search_step_deg = 8.0;
+  int normal_search_keyframes = 6;
+  double normal_search_cell_deg = 3.0;
+  int normal_search_candidates = 40;
+  double normal_search_separation_deg = 15.0;
+  /// The final overlap ICP moving the search winner by more than this is discarded [deg], [m].
   double overlap_max_rotation_deg = 10.0;
   double overlap_max_translation_m = 0.5;
   /// Static search: candidate rotations Exp(v) R_0 for v on a cubic grid of this step inside a
   /// ball of this radius about the given guess (radius 180 deg without one) [deg].
   double static_search_radius_deg = 60.0;
   double static_search_step_deg = 15.0;
-  int static_candidate_iterations = 8;  ///< ICP iterations per candidate [iterations]
-  int static_refine_candidates = 5;     ///< best candidates refined by a full ICP [candidates]
-  double static_score_distance_m = 0.3; ///< inlier distance of the candidate score [m]
+  /// Candidate search (static rotations and the sweep-axis circle alike): ICP iterations per
+  /// candidate, best candidates refined, inlier distance of the candidate score.
+  int static_candidate_iterations = 8;  ///< [iterations]
+  int static_refine_candidates = 5;     ///< [candidates]
+  double static_score_distance_m = 0.3; ///< [m]
 };
 
 struct LidarInitialGuess {

@@ -1,29 +1,13 @@
-// Automatic initial extrinsics (issue 7 item 5) on simulated stop-and-go turntable sweeps with NO
-// initial extrinsics (`rigcal simulate --init-auto`): car-roof-4 and mid100-avia. Before the BA
-// every extrinsic must be within 2 deg / 0.1 m of ground_truth.yaml (the BA's basin), and
-// `rigcal calibrate` from there must meet the sample bounds (0.05 deg / 5 mm).
-// Also the closed-form hand-eye on exact synthetic motions, and its robust refinement with outliers.
+// Hand-eye A X = X B (issue 7 item 5): the closed form on exact synthetic motions, its robust
+// refinement with outliers, and the degenerate single-axis case. The whole automatic initial
+// guess on simulated sweeps is tests/slow/test_initial_guess_sim.cpp.
 #include <gtest/gtest.h>
 
-#include "support/cli.h"
-
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <iterator>
 
-#include "io/config.h"
-#include "io/results_io.h"
-#include "io/rig_yaml.h"
-#include "pipeline/capture.h"
 #include "pipeline/initial_guess.h"
 
 using namespace rigcal;
-namespace fs = std::filesystem;
-using rigcal::test::run;
-using rigcal::test::slurp;
-using rigcal::test::TempDir;
 
 namespace {
 
@@ -39,47 +23,6 @@ SE3 randomPose(std::uint64_t& state, double max_angle, double max_t) {
   };
   const Vec3 axis = Vec3(u(), u(), u()).normalized();
   return makeSE3(expSO3(axis * max_angle * std::abs(u())), Vec3(u(), u(), u()) * max_t);
-}
-
-// Simulates with --init-auto, runs the initial guess through the pipeline API, scores it, then
-// calibrates through the binary and scores the result.
-void autoInitialGuessThenCalibrate(const std::string& rig, const std::string& extra) {
-  TempDir dir("rigcal_auto_" + rig);
-  const std::string sim = (dir.path / "sim").string(), out = (dir.path / "out").string();
-  ASSERT_EQ(run("simulate --rig " + rig + " --scene room --stops 24 --wobble-deg 2 --seed 7 --init-auto " + extra +
-                    " --out " + sim,
-                sim + ".log"),
-            0)
-      << slurp(sim + ".log");
-  ASSERT_NE(slurp(sim + "/config.yaml").find("auto"), std::string::npos);
-  const Config config = loadConfig(sim + "/config.yaml");
-  const Capture cap = readCapture(config, 2);
-  std::vector<LidarInitialGuess> details;
-  const std::vector<SE3> X = initialExtrinsics(config, cap, InitialGuessSettings{}, {}, &details);
-  const auto truth = io::readGroundTruthExtrinsics(sim + "/ground_truth.yaml");
-  ASSERT_EQ(details.size(), cap.lidars.size() - 1);
-  for (std::size_t k = 1; k < cap.lidars.size(); ++k) {
-    const std::string& name = cap.lidars[k].name;
-    const double rot = rotationDistance(X[k], truth.at(name)) * 180 / M_PI;
-    const double tr = translationDistance(X[k], truth.at(name));
-    const double rot_he = rotationDistance(details[k - 1].hand_eye.X, truth.at(name)) * 180 / M_PI;
-    const double tr_he = translationDistance(details[k - 1].hand_eye.X, truth.at(name));
-    std::cout << rig << " " << name << ": hand-eye " << rot_he << " deg / " << tr_he * 1000 << " mm, final initial guess "
-              << rot << " deg / " << tr * 1000 << " mm (" << details[k - 1].method << ": " << details[k - 1].message
-              << ")\n";
-    EXPECT_LT(rot, 2.0) << name;
-    EXPECT_LT(tr, 0.1) << name;
-  }
-  ASSERT_EQ(run("calibrate --config " + sim + "/config.yaml --out " + out, out + ".log"), 0) << slurp(out + ".log");
-  const CalibrationResult r = io::readResults(out + "/results.yaml");
-  for (const auto& l : r.lidars) {
-    if (l.name == r.base_lidar) continue;
-    const double rot = rotationDistance(l.T_base_lidar, truth.at(l.name)) * 180 / M_PI;
-    const double tr = translationDistance(l.T_base_lidar, truth.at(l.name));
-    std::cout << rig << " " << l.name << ": calibrated " << rot << " deg / " << tr * 1000 << " mm\n";
-    EXPECT_LT(rot, 0.05) << l.name;
-    EXPECT_LT(tr, 0.005) << l.name;
-  }
 }
 
 }  // namespace
@@ -128,19 +71,4 @@ TEST(HandEye, OneRotationAxisIsDegenerate) {
     pairs.push_back({A, X.inverse() * A * X});
   }
   EXPECT_EQ(solveHandEye(pairs).status, HandEyeStatus::kDegenerate);
-}
-
-// KNOWN FAILING, disabled (run with --gtest_also_run_disabled_tests): left and right pass
-// (0.005 deg / 0.2 mm, 0.004 deg / 0.3 mm before the BA), but the rear rosette's hand-eye lands
-// 180 deg / 5.9 m off (its odometry motions are inconsistent with the base's: rotation residual
-// ~57 deg RMS) and the overlap fit rejects the jump. The BA then still reached the truth
-// (0.004 deg / 0.4 mm) on this run, which is luck, not the requirement.
-TEST(InitialGuessSim, DISABLED_CarRoof4AutoWithinBasinThenCalibrates) {
-  autoInitialGuessThenCalibrate("car-roof-4", "");
-}
-
-// NOT YET RUN (disabled until it has been measured; the mid100-avia rosettes' 38.4 deg field makes
-// their own odometry the weak link, as for the rear lidar above).
-TEST(InitialGuessSim, DISABLED_Mid100AviaAutoWithinBasinThenCalibrates) {
-  autoInitialGuessThenCalibrate("mid100-avia", "");
 }

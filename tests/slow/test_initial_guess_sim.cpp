@@ -1,0 +1,71 @@
+// ctest-labels: slow
+// Automatic initial extrinsics (issue 7 item 5, issue 10) on simulated stop-and-go turntable
+// sweeps with NO initial extrinsics (`rigcal simulate --init-auto`). Before the BA every
+// extrinsic must be within 2 deg / 0.1 m of ground_truth.yaml (the BA's basin), and
+// `rigcal calibrate` from there must meet the sample bounds (0.05 deg / 5 mm).
+// Minutes each on the 2-core machine (the per-lidar odometry dominates): label slow.
+#include <gtest/gtest.h>
+
+#include "support/cli.h"
+
+#include <iostream>
+
+#include "io/config.h"
+#include "io/results_io.h"
+#include "io/rig_yaml.h"
+#include "pipeline/capture.h"
+#include "pipeline/initial_guess.h"
+
+using namespace rigcal;
+using rigcal::test::run;
+using rigcal::test::slurp;
+using rigcal::test::TempDir;
+
+namespace {
+
+// Simulates with --init-auto, runs the initial guess through the pipeline API, scores it, then
+// calibrates through the binary and scores the result.
+void autoInitialGuessThenCalibrate(const std::string& rig, const std::string& scene, const std::string& extra) {
+  TempDir dir("rigcal_auto_" + rig);
+  const std::string sim = (dir.path / "sim").string(), out = (dir.path / "out").string();
+  ASSERT_EQ(run("simulate --rig " + rig + " --scene " + scene + " --stops 24 --wobble-deg 2 --seed 7 --init-auto " + extra +
+                    " --out " + sim,
+                sim + ".log"),
+            0)
+      << slurp(sim + ".log");
+  ASSERT_NE(slurp(sim + "/config.yaml").find("auto"), std::string::npos);
+  const Config config = loadConfig(sim + "/config.yaml");
+  const Capture cap = readCapture(config, 2);
+  std::vector<LidarInitialGuess> details;
+  const std::vector<SE3> X = initialExtrinsics(config, cap, InitialGuessSettings{}, {}, &details);
+  const auto truth = io::readGroundTruthExtrinsics(sim + "/ground_truth.yaml");
+  ASSERT_EQ(details.size(), cap.lidars.size() - 1);
+  for (std::size_t k = 1; k < cap.lidars.size(); ++k) {
+    const std::string& name = cap.lidars[k].name;
+    const double rot = rotationDistance(X[k], truth.at(name)) * 180 / M_PI;
+    const double tr = translationDistance(X[k], truth.at(name));
+    const double rot_he = rotationDistance(details[k - 1].hand_eye.X, truth.at(name)) * 180 / M_PI;
+    const double tr_he = translationDistance(details[k - 1].hand_eye.X, truth.at(name));
+    std::cout << rig << " " << name << ": hand-eye " << rot_he << " deg / " << tr_he * 1000 << " mm, final initial guess "
+              << rot << " deg / " << tr * 1000 << " mm (" << details[k - 1].method << ": " << details[k - 1].message
+              << ")\n";
+    EXPECT_LT(rot, 2.0) << name;
+    EXPECT_LT(tr, 0.1) << name;
+  }
+  ASSERT_EQ(run("calibrate --config " + sim + "/config.yaml --out " + out, out + ".log"), 0) << slurp(out + ".log");
+  const CalibrationResult r = io::readResults(out + "/results.yaml");
+  for (const auto& l : r.lidars) {
+    if (l.name == r.base_lidar) continue;
+    const double rot = rotationDistance(l.T_base_lidar, truth.at(l.name)) * 180 / M_PI;
+    const double tr = translationDistance(l.T_base_lidar, truth.at(l.name));
+    std::cout << rig << " " << l.name << ": calibrated " << rot << " deg / " << tr * 1000 << " mm\n";
+    EXPECT_LT(rot, 0.05) << l.name;
+    EXPECT_LT(tr, 0.005) << l.name;
+  }
+}
+
+}  // namespace
+
+// The rear rosette (1.6 m behind the turntable axis, looking back) has odometry that slips (its
+// hand-eye residual is ~28 deg RMS): its rotation comes from the surface-normal search.
+TEST(InitialGuessSim, CarRoof4AutoWithinBasinThenCalibrates) { autoInitialGuessThenCalibrate("car-roof-4", "room", ""); }
