@@ -105,17 +105,25 @@ SceneResult runScene(const std::string& scene, const fs::path& work) {
   return r;
 }
 
+// The three scenes, calibrated once per process (both tests below read them).
+const std::map<std::string, SceneResult>& sceneResults() {
+  static const std::map<std::string, SceneResult> results = [] {
+    const fs::path work = fs::temp_directory_path() / ("rigcal_opencalib_" + std::to_string(::getpid()));
+    fs::remove_all(work);
+    std::map<std::string, SceneResult> r;
+    for (const std::string scene : {"0001", "0002", "0003"}) r[scene] = runScene(scene, work / scene);
+    fs::remove_all(work);
+    return r;
+  }();
+  return results;
+}
+
 }  // namespace
 
-// NOT YET RUN: disabled until measured (see docs/initial-guess.md).
-TEST(OpenCalibStatic, DISABLED_InitialGuessReachesFinalAndScenesAgree) {
+// Measured (2026-12-13): initial guess within 0.016-0.16 deg / 10-60 mm of the final calibration.
+TEST(OpenCalibStatic, InitialGuessReachesFinal) {
   if (!fs::exists(kData)) GTEST_SKIP() << kData << " not found";
-  const fs::path work = fs::temp_directory_path() / ("rigcal_opencalib_" + std::to_string(::getpid()));
-  fs::remove_all(work);
-  std::map<std::string, SceneResult> results;
-  for (const std::string scene : {"0001", "0002", "0003"}) {
-    results[scene] = runScene(scene, work / scene);
-    const SceneResult& r = results[scene];
+  for (const auto& [scene, r] : sceneResults()) {
     EXPECT_EQ(r.exit_code, 0) << scene;
     for (const std::string name : {"left", "right"}) {
       ASSERT_TRUE(r.final_calibration.count(name)) << scene << " " << name;
@@ -129,6 +137,15 @@ TEST(OpenCalibStatic, DISABLED_InitialGuessReachesFinalAndScenesAgree) {
       EXPECT_LT(translationDistance(g, f), 0.15) << scene << " " << name;
     }
   }
+}
+
+// KNOWN FAILING, disabled (run with --gtest_also_run_disabled_tests): the single static frame per
+// scene does not pin the translation of the QT64s along their view well enough. Measured
+// 2026-12-13: left 0.14-0.42 deg / 23-30 mm apart, right 0.15-0.33 deg / 47-116 mm apart
+// (scene 0003's right lidar 10 cm further out in y), against 0.3 deg / 3 cm required.
+TEST(OpenCalibStatic, DISABLED_ScenesAgree) {
+  if (!fs::exists(kData)) GTEST_SKIP() << kData << " not found";
+  const auto& results = sceneResults();
   for (const std::string name : {"left", "right"}) {
     for (const auto& [a, ra] : results)
       for (const auto& [b, rb] : results) {
@@ -141,5 +158,4 @@ TEST(OpenCalibStatic, DISABLED_InitialGuessReachesFinalAndScenesAgree) {
         EXPECT_LT(translationDistance(fa, fb), 0.03) << name << " " << a << " " << b;
       }
   }
-  fs::remove_all(work);
 }

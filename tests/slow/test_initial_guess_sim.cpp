@@ -7,8 +7,10 @@
 #include <gtest/gtest.h>
 
 #include "support/cli.h"
+#include "support/sim_capture.h"
 
 #include <iostream>
+#include <random>
 
 #include "io/config.h"
 #include "io/results_io.h"
@@ -25,7 +27,21 @@ namespace {
 
 // Simulates with --init-auto, runs the initial guess through the pipeline API, scores it, then
 // calibrates through the binary and scores the result.
-void autoInitialGuessThenCalibrate(const std::string& rig, const std::string& scene, const std::string& extra) {
+// A turntable encoder's poses.txt: the true base poses, each perturbed by a random rotation of
+// 0.3 deg and a translation of 1 cm (1-sigma per axis; the encoder does not see the wobble).
+void writeEncoderPoses(const std::string& sim) {
+  std::vector<StampedPose> poses = rigcal::test::groundTruthPoses(sim + "/ground_truth.yaml");
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (auto& p : poses) {
+    const Vec3 w(n(rng), n(rng), n(rng)), t(n(rng), n(rng), n(rng));
+    p.T_W_B = p.T_W_B * makeSE3(expSO3(w * 0.3 * M_PI / 180), t * 0.01);
+  }
+  writeTumPoses(sim + "/sweep/poses.txt", poses);
+}
+
+void autoInitialGuessThenCalibrate(const std::string& rig, const std::string& scene, const std::string& extra,
+                                   bool encoder_poses = false) {
   TempDir dir("rigcal_auto_" + rig);
   const std::string sim = (dir.path / "sim").string(), out = (dir.path / "out").string();
   ASSERT_EQ(run("simulate --rig " + rig + " --scene " + scene + " --stops 24 --wobble-deg 2 --seed 7 --init-auto " + extra +
@@ -34,6 +50,7 @@ void autoInitialGuessThenCalibrate(const std::string& rig, const std::string& sc
             0)
       << slurp(sim + ".log");
   ASSERT_NE(slurp(sim + "/config.yaml").find("auto"), std::string::npos);
+  if (encoder_poses) writeEncoderPoses(sim);
   const Config config = loadConfig(sim + "/config.yaml");
   const Capture cap = readCapture(config, 2);
   std::vector<LidarInitialGuess> details;
@@ -69,3 +86,11 @@ void autoInitialGuessThenCalibrate(const std::string& rig, const std::string& sc
 // The rear rosette (1.6 m behind the turntable axis, looking back) has odometry that slips (its
 // hand-eye residual is ~28 deg RMS): its rotation comes from the surface-normal search.
 TEST(InitialGuessSim, CarRoof4AutoWithinBasinThenCalibrates) { autoInitialGuessThenCalibrate("car-roof-4", "room", ""); }
+
+// The MID-40 base (38.4 deg cone) does not give a usable scan-to-map trajectory of its own in the
+// simulated room (docs/initial-guess.md "Initial trajectory"), so the turntable's encoder poses
+// come with the capture (poses.txt, perturbed). The hand-eye of the three small units 6 cm apart
+// lands up to 170 deg off about the turntable axis; the sweep-axis search recovers it.
+TEST(InitialGuessSim, Mid100AviaAutoWithEncoderPosesWithinBasinThenCalibrates) {
+  autoInitialGuessThenCalibrate("mid100-avia", "room", "", true);
+}
