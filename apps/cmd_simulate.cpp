@@ -39,6 +39,7 @@ struct SimulateOptions {
   int gap_after = -1;                // --gap-after (-1: the middle stop)
   std::string base_lidar;            // --base-lidar
   std::vector<std::string> exclude;  // --exclude-lidar
+  double stop_scan_s = 0.0;          // --stop-scan-s (0: each lidar's scan period)
   sim::SimulationSettings settings;
   std::string command;  // canonical command line (without --out, --threads, --force)
 };
@@ -100,12 +101,21 @@ int run(SimulateOptions& o) {
       return kUsage;
     }
   }
-  if (!sim::parseSceneKind(o.scene, &s.scene.kind)) {
-    std::cerr << "rigcal simulate: --scene: expected room | outdoor | corridor | field, found '" << o.scene << "'\n";
-    return kUsage;
-  }
   if (!sim::parseSweepMode(o.mode, &s.sweep.mode)) {
     std::cerr << "rigcal simulate: --mode: expected stop-and-go | continuous | vehicle-loop, found '" << o.mode << "'\n";
+    return kUsage;
+  }
+  if (o.stop_scan_s > 0.0) {
+    // A stop-and-go capture integrates each lidar for this long at every stop (a rosette lidar
+    // fills its field over about a second); the rig is still, so it is one scan per stop.
+    if (s.sweep.mode != sim::SweepMode::kStopAndGo) {
+      std::cerr << "rigcal simulate: --stop-scan-s needs --mode stop-and-go\n";
+      return kUsage;
+    }
+    for (auto& l : s.rig.lidars) l.model.scan_period_s = o.stop_scan_s;
+  }
+  if (!sim::parseSceneKind(o.scene, &s.scene.kind)) {
+    std::cerr << "rigcal simulate: --scene: expected room | outdoor | corridor | field, found '" << o.scene << "'\n";
     return kUsage;
   }
   if (!o.axis_offset.empty()) s.sweep.axis_offset_m = Vec3(o.axis_offset[0], o.axis_offset[1], 0.0);
@@ -239,6 +249,9 @@ Command registerSimulate(CLI::App& parent, int argc, char** argv) {
   app->add_option("--base-lidar", o->base_lidar,
                   "use this lidar of the rig as the base (extrinsics re-expressed in its frame)");
   app->add_option("--exclude-lidar", o->exclude, "leave this lidar of the rig out (repeatable)");
+  app->add_option("--stop-scan-s", o->stop_scan_s,
+                  "stop-and-go: every lidar scans this long at each stop (0 = each lidar's scan_period_s) [s]")
+      ->check(CLI::NonNegativeNumber);
   app->add_option("--rate-deg-s", s.sweep.rate_deg_s, "continuous: turntable yaw rate [deg/s]")
       ->capture_default_str();
   app->add_option("--axis-offset-m", o->axis_offset,
