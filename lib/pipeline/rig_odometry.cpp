@@ -53,10 +53,28 @@ std::vector<Scan> mergeRigScans(const RigScans& rig, const RigOdometrySettings& 
   return merged;
 }
 
-std::vector<SE3> yawCandidates(const std::vector<double>& yaw_deg) {
+std::vector<SE3> yawCandidates(const std::vector<double>& yaw_deg, int direction) {
   std::vector<SE3> out;
-  for (const double a : yaw_deg) out.push_back(makeSE3(rotationFromRpy(Vec3(0.0, 0.0, a * kDeg)), Vec3::Zero()));
+  for (const double a : yaw_deg)
+    if (direction == 0 || a * direction > 0.0)
+      out.push_back(makeSE3(rotationFromRpy(Vec3(0.0, 0.0, a * kDeg)), Vec3::Zero()));
   return out;
+}
+
+int turnDirection(const std::vector<SE3>& T_0_i) {
+  // A vote of the steps that turn by more than 1 deg, so that a few wrong ICP steps (of a drifting
+  // base run) do not flip it; no clear majority (2:1) is no direction.
+  int forward = 0, backward = 0;
+  for (std::size_t i = 1; i < T_0_i.size(); ++i) {
+    // Yaw of the step: the rotated x axis projected on the base xy plane.
+    const Vec3 x = (T_0_i[i - 1].inverse() * T_0_i[i]).linear().col(0);
+    const double yaw = std::atan2(x.y(), x.x());
+    if (yaw > 1.0 * kDeg) ++forward;
+    if (yaw < -1.0 * kDeg) ++backward;
+  }
+  if (forward > 0 && forward >= 2 * backward) return 1;
+  if (backward > 0 && backward >= 2 * forward) return -1;
+  return 0;
 }
 
 bool odometryConnected(const OdometryResult& r, double min_share) {
@@ -70,7 +88,7 @@ OdometryResult rigScanToMapOdometry(const RigScans& rig, const RigOdometrySettin
   OdometrySettings od = s.odometry;
   // scanToMapOdometry tries first_step_candidates (relative to the previous pose) at every step
   // whose prediction registers less than half the scan: the yaw search across a gap.
-  od.first_step_candidates = yawCandidates(s.search_yaw_deg);
+  od.first_step_candidates = yawCandidates(s.search_yaw_deg, s.turn_direction);
   od.min_inlier_share = s.min_rig_inlier_share;
   return scanToMapOdometry(mergeRigScans(rig, s), od, log, "rig odometry");
 }
@@ -134,8 +152,10 @@ InitialTrajectory initialTrajectory(const std::vector<std::vector<Scan>>& scan_s
     out.message = "the base lidar alone does not connect the scans (" + why + ") and there is no other lidar";
     return keepBase(&out);
   }
+  RigOdometrySettings rs = s;
+  if (rs.turn_direction == 0) rs.turn_direction = turnDirection(out.base.T_0_i);
   if (log) log("initial trajectory: the base alone does not connect the scans (" + why + "); rig odometry over all lidars");
-  out.rig = rigScanToMapOdometry(rig, s, log);
+  out.rig = rigScanToMapOdometry(rig, rs, log);
   if (!out.rig.ok) {
     out.message = "neither the base lidar (" + why + ") nor the rig (" + out.rig.message + ") connects the scans";
     return keepBase(&out);

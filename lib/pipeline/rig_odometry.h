@@ -34,12 +34,20 @@ struct RigOdometrySettings {
   /// Where the constant-velocity prediction and the previous pose register less than half of a
   /// merged scan (an irregular stop, a gap), rotations by these angles about the base z axis
   /// applied to the previous pose are tried as well; the largest inlier share wins [deg].
+  /// Every 5 deg: from a candidate 2.5 deg off, points at 30 m start 1.3 m off, about the ICP's
+  /// 1 m gate; at 10 deg the 45 deg gap of the gap capture was missed.
   std::vector<double> search_yaw_deg = [] {
     std::vector<double> v;
-    for (int a = -120; a <= 120; a += 10)
+    for (int a = -120; a <= 120; a += 5)
       if (a != 0) v.push_back(a);
     return v;
   }();
+  /// +1 / -1: the sweep turns one way about the base z axis, so only search_yaw_deg of that sign
+  /// are tried; 0: both. initialTrajectory sets it from the base-only run (turnDirection), whose step rotations
+  /// are good even where its translations slide (narrow field: one facade and the ground). Across
+  /// a gap a backward candidate lays the scan inside the mapped sector, where the ground alone
+  /// matches about as many points as the true, half-overlapping placement [-].
+  int turn_direction = 0;
   /// Another lidar's scan joins a base scan when their stamps differ by at most this, and by at
   /// most half the smallest base scan spacing [s].
   double max_pair_dt_s = 0.5;
@@ -56,8 +64,13 @@ struct RigScans {
 /// the pair window, mapped by T_B_Lk; stamp_ns that of the base scan, no intensity/time/labels.
 std::vector<Scan> mergeRigScans(const RigScans& rig, const RigOdometrySettings& settings = {});
 
-/// The search candidates as motions relative to the previous pose (rotation about the base z axis).
-std::vector<SE3> yawCandidates(const std::vector<double>& yaw_deg);
+/// The search candidates as motions relative to the previous pose (rotation about the base z axis);
+/// direction +1 / -1 keeps only the angles of that sign, 0 all.
+std::vector<SE3> yawCandidates(const std::vector<double>& yaw_deg, int direction = 0);
+
+/// The turning direction of a trajectory about the base z axis: +1 / -1 when at least twice as
+/// many of its steps turn by more than 1 deg that way as the other, else 0.
+int turnDirection(const std::vector<SE3>& T_0_i);
 
 /// True when the base odometry registered every step with at least min_share of its points.
 bool odometryConnected(const OdometryResult& odometry, double min_share);
