@@ -395,9 +395,10 @@ PROSE_MISSING = """## Missing, and where the numbers are weak
   feature is dense over the feature's V observations (O(V^2) 6x6 blocks) and the pose system is
   solved densely, while Ceres eliminates the planes and keeps the pose system sparse; in the
   keyframe table the two come close at 160 keyframes.
-- The N-flatness of rigcal's per-feature time is measured on a shared, loaded machine; the
-  spread is not monotone in N (earlier runs: 4 % to 30 %).
-- GICP-based calibration and the pipeline breakdown are B2's suites (rendered below when present).
+- The N-flatness of rigcal's per-feature time takes the fastest of 5 repeats per N (the work per
+  call is fixed); on a loaded machine (other calibrations running) the spread still reached 48 %,
+  not monotone in N; with the machine otherwise idle it is 1-3 %.
+- GICP-based calibration and the pipeline breakdown are the pipeline suite's (rendered below).
 - Scaling runs against keyframes and features are on the synthetic scene with 10 points per
   cluster; the per-point / 4-point / plane-adjustment columns stop where their one iteration
   would exceed the budget (`scaling_max_pairs` 1e8 pair terms, `scaling_max_plane_points` 1e6).
