@@ -84,7 +84,7 @@ void autoInitialGuessThenCalibrate(const std::string& rig, const std::string& sc
 }  // namespace
 
 // The rear rosette (1.6 m behind the turntable axis, looking back) has odometry that slips (its
-// hand-eye residual is ~28 deg RMS): its rotation comes from the surface-normal search.
+// hand-eye lands 160-180 deg off): its rotation comes from the candidate search.
 TEST(InitialGuessSim, CarRoof4AutoWithinBasinThenCalibrates) { autoInitialGuessThenCalibrate("car-roof-4", "room", ""); }
 
 // The MID-40 base (38.4 deg cone) does not give a usable scan-to-map trajectory of its own in the
