@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <ostream>
 #include <map>
 #include <regex>
 #include <string>
@@ -106,6 +107,10 @@ struct Row {
   /// Breaks the case; returns the text the error message must contain (a file name or key).
   std::function<std::string(Case&)> setup;
 };
+
+// gtest prints a parameter without a printer as its bytes (in every ctest name); the row's name
+// and exit code say it.
+void PrintTo(const Row& row, std::ostream* os) { *os << row.name << " (exit " << row.exit_code << ")"; }
 
 std::string pcdAscii(const std::vector<std::string>& rows, const std::string& fields = "x y z") {
   std::string h = "# .PCD v0.7\nVERSION 0.7\nFIELDS " + fields + "\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " +

@@ -71,13 +71,18 @@ void autoInitialGuessThenCalibrate(const std::string& rig, const std::string& sc
   }
   ASSERT_EQ(run("calibrate --config " + sim + "/config.yaml --out " + out, out + ".log"), 0) << slurp(out + ".log");
   const CalibrationResult r = io::readResults(out + "/results.yaml");
+  EXPECT_EQ(r.status, CalibrationStatus::kOk);
   for (const auto& l : r.lidars) {
     if (l.name == r.base_lidar) continue;
     const double rot = rotationDistance(l.T_base_lidar, truth.at(l.name)) * 180 / M_PI;
     const double tr = translationDistance(l.T_base_lidar, truth.at(l.name));
-    std::cout << rig << " " << l.name << ": calibrated " << rot << " deg / " << tr * 1000 << " mm\n";
+    const Vec6 d = boxminus(truth.at(l.name), l.T_base_lidar);  // T_true = T_est [+] d
+    const double nees = d.dot(l.covariance.ldlt().solve(d));
+    std::cout << rig << " " << l.name << ": calibrated " << rot << " deg / " << tr * 1000 << " mm, NEES " << nees
+              << "\n";
     EXPECT_LT(rot, 0.05) << l.name;
     EXPECT_LT(tr, 0.005) << l.name;
+    EXPECT_LT(nees, 16.812) << l.name << ": 99% chi-square bound, 6 dof";
   }
 }
 
