@@ -5,37 +5,18 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <sys/wait.h>
+#include "support/cli.h"
 
-#include <array>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <string>
 
 namespace {
 
 using nlohmann::json;
 
-struct BenchRun {
-  int exit_code = -1;
-  std::string out;
-  double seconds = 0.0;
-};
+using BenchRun = rigcal::test::CapturedRun;
 
-BenchRun runBench(const std::string& args) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::string cmd = std::string(RIGCAL_BINARY) + " bench " + args;
-  BenchRun r;
-  FILE* p = popen(cmd.c_str(), "r");  // stdout only: it must be JSON and nothing else
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return r;
-}
+BenchRun runBench(const std::string& args) { return rigcal::test::runCapture("bench " + args); }
 
 constexpr double kQuickBudgetS = 30.0;
 

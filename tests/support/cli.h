@@ -4,6 +4,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
+#include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +19,26 @@ namespace rigcal::test {
 inline int run(const std::string& args, const std::string& log) {
   const int rc = std::system((std::string(RIGCAL_BINARY) + " " + args + " > " + log + " 2>&1").c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+struct CapturedRun {
+  int exit_code = -1;  ///< -1 if it could not start or was killed
+  std::string out;     ///< stdout only (stderr goes to the test's)
+  double seconds = 0.0;
+};
+
+/// Runs `rigcal <args>` capturing its stdout (for commands whose stdout must be one JSON object).
+inline CapturedRun runCapture(const std::string& args) {
+  const auto t0 = std::chrono::steady_clock::now();
+  CapturedRun r;
+  FILE* p = popen((std::string(RIGCAL_BINARY) + " " + args).c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
 }
 
 /// The whole file as a string ("" when missing).
