@@ -1,11 +1,14 @@
 #include "core/covariance.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "core/cost.h"
+#include "core/covariance_sandwich.h"
 
 namespace rigcal {
 
@@ -47,6 +50,113 @@ Eigen::MatrixXd covarianceFromInformation(const Eigen::MatrixXd& information,
   }
   const Eigen::MatrixXd cov_scaled = es.eigenvectors() * var.asDiagonal() * es.eigenvectors().transpose();
   return d.asDiagonal() * cov_scaled * d.asDiagonal();
+}
+
+namespace {
+
+// The extrinsic part of the rig information with the poses eliminated: S = H_ee - H_ep H_pp^+ H_pe
+// and P = [-H_ep H_pp^+, I], which maps a gradient on all blocks to the one S sees (so the
+// linearised error of the extrinsics is -S^-1 P g).
+struct PoseElimination {
+  Eigen::MatrixXd S;
+  Eigen::MatrixXd P;
+};
+
+PoseElimination eliminatePoses(const Eigen::MatrixXd& information, Eigen::Index first) {
+  const Eigen::Index n = information.rows(), m = n - first;
+  const Eigen::MatrixXd H = 0.5 * (information + information.transpose());
+  PoseElimination out;
+  out.P = Eigen::MatrixXd::Zero(m, n);
+  out.P.rightCols(m).setIdentity();
+  if (first == 0) {
+    out.S = H;
+    return out;
+  }
+  // H_pp^+ from its eigen-decomposition; eigenvalues at round-off level of the top are null.
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(H.topLeftCorner(first, first));
+  const double top = std::max(es.eigenvalues().cwiseAbs().maxCoeff(), 1e-300);
+  const Eigen::VectorXd inv = es.eigenvalues().unaryExpr(
+      [top](double l) { return l > 1e-12 * top ? 1.0 / l : 0.0; });
+  const Eigen::MatrixXd V = es.eigenvectors();
+  const Eigen::MatrixXd K = H.bottomLeftCorner(m, first) * V * inv.asDiagonal() * V.transpose();
+  out.S = H.bottomRightCorner(m, m) - K * H.topRightCorner(first, m);
+  out.P.leftCols(first) = -K;
+  return out;
+}
+
+}  // namespace
+
+Eigen::MatrixXd marginalCovarianceFromInformation(const Eigen::MatrixXd& information, Eigen::Index first,
+                                                  const CovarianceSettings& settings) {
+  return covarianceFromInformation(eliminatePoses(information, first).S, settings);
+}
+
+Eigen::MatrixXd marginalSandwich(const Eigen::MatrixXd& hessian, const Eigen::MatrixXd& meat_all,
+                                 Eigen::Index first, const CovarianceSettings& settings) {
+  const PoseElimination pe = eliminatePoses(hessian, first);
+  const Eigen::Index m = pe.S.rows();
+  const Vec6 lim = blockLimits(settings);
+  Eigen::VectorXd d(m);
+  for (Eigen::Index b = 0; b + 6 <= m; b += 6) d.segment<6>(b) = lim;
+  const Eigen::MatrixXd S = d.asDiagonal() * pe.S * d.asDiagonal();
+  const Eigen::MatrixXd meat = d.asDiagonal() * (pe.P * meat_all * pe.P.transpose()) * d.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (S + S.transpose()));
+  const double top = std::max(es.eigenvalues().maxCoeff(), 1e-300);
+  Eigen::VectorXd inv(m), unobservable(m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const double l = es.eigenvalues()(i);
+    const bool seen = l > settings.relative_eigen_floor * top && 1.0 / l < kUnobservableVariance;
+    inv(i) = seen ? 1.0 / l : 0.0;
+    unobservable(i) = seen ? 0.0 : kUnobservableVariance;
+  }
+  const Eigen::MatrixXd& V = es.eigenvectors();
+  const Eigen::MatrixXd Sinv = V * inv.asDiagonal() * V.transpose();
+  const Eigen::MatrixXd cov_scaled = Sinv * meat * Sinv + V * unobservable.asDiagonal() * V.transpose();
+  return d.asDiagonal() * cov_scaled * d.asDiagonal();
+}
+
+Eigen::MatrixXd coveringCovariance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  // With A = L L^T and L^-1 B L^-T = Q diag(m) Q^T: L Q diag(max(m, 1)) Q^T L^T. Along every
+  // direction of the generalised eigenbasis it has the larger of the two variances.
+  const Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (A + A.transpose()));
+  const Eigen::MatrixXd L = llt.matrixL();
+  const Eigen::MatrixXd Binv = llt.matrixL().solve(Eigen::MatrixXd(0.5 * (B + B.transpose())));
+  const Eigen::MatrixXd M = llt.matrixL().solve(Binv.transpose());  // L^-1 B L^-T
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (M + M.transpose()));
+  const Eigen::MatrixXd LQ = L * es.eigenvectors();
+  return LQ * es.eigenvalues().cwiseMax(1.0).asDiagonal() * LQ.transpose();
+}
+
+Mat6 ExtrinsicCovariance::block(int k) const { return marginalBlock(covariance, index[k]); }
+
+Eigen::Matrix<double, 12, 12> ExtrinsicCovariance::joint(int a, int b) const {
+  return jointBlock(covariance, index[a], index[b]);
+}
+
+ExtrinsicCovariance extrinsicCovariance(const RigProblem& problem, const RigState& state,
+                                        const CovarianceSettings& settings, bool at_solution) {
+  // Rig layout (rig.h): the free poses, then the free extrinsics.
+  ExtrinsicCovariance out;
+  int first = problem.numParameters();
+  for (int k = 0; k < problem.numLidars(); ++k)
+    if (problem.extrinsicIndex(k) >= 0) first = std::min(first, problem.extrinsicIndex(k));
+  for (int k = 0; k < problem.numLidars(); ++k)
+    out.index.push_back(problem.extrinsicIndex(k) < 0 ? -1 : problem.extrinsicIndex(k) - first);
+  double cost;
+  Eigen::VectorXd J;
+  Eigen::MatrixXd H, G;
+  problem.linearize(state, &cost, &J, &H, /*information_scaling=*/true, at_solution ? &G : nullptr);
+  out.laplace = marginalCovarianceFromInformation(H, first, settings);
+  if (!at_solution) {
+    out.covariance = out.laplace;
+    return out;
+  }
+  out.empirical = marginalSandwich(H, G, first, settings);
+  Eigen::MatrixXd H_cost;  // the sandwich of eq. 52 is in the cost's own scaling
+  problem.linearize(state, &cost, &J, &H_cost);
+  out.model = marginalSandwich(H_cost, sandwichMeat(problem, state), first, settings);
+  out.covariance = coveringCovariance(coveringCovariance(out.laplace, out.empirical), out.model);
+  return out;
 }
 
 Mat6 marginalBlock(const Eigen::MatrixXd& covariance, int index) {

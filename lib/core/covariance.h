@@ -42,6 +42,52 @@ Eigen::MatrixXd laplaceInformation(const RigProblem& problem, const RigState& st
 Eigen::MatrixXd covarianceFromInformation(const Eigen::MatrixXd& information,
                                           const CovarianceSettings& settings = {});
 
+/// Covariance of the trailing parameters [first, n) of `information` (the extrinsics of the rig
+/// layout) with the leading ones (the poses) marginalised exactly first: the Schur complement
+/// S = H_ee - H_ep H_pp^+ H_pe, H_pp^+ the pseudo-inverse (a pose direction the data does not
+/// constrain at all has no coupling to the extrinsics either, so dropping it is exact), then
+/// covarianceFromInformation(S). The unobservability floor thus applies to what the data says of
+/// the extrinsics, not to the pose directions a narrow base lidar leaves weak. (n - first) square.
+Eigen::MatrixXd marginalCovarianceFromInformation(const Eigen::MatrixXd& information, Eigen::Index first,
+                                                  const CovarianceSettings& settings = {});
+
+/// Covariance of every free extrinsic of a rig problem at a state, the poses marginalised first
+/// (marginalCovarianceFromInformation): the Laplace form, and at the solution also the empirical
+/// sandwich and eq. 52's point-noise sandwich, reported as the covering of the three (the Laplace
+/// form alone is optimistic where the error is not isotropic point noise of the given level:
+/// association at voxel cuts, the range/angle noise of far points; the empirical sandwich alone
+/// is a sample estimate). Call problem.updateWeights(state) first. block(k) / joint(a, b)
+/// address lidars; a fixed extrinsic (the base) has none.
+/// Sandwich covariance H^-1 B H^-1 of the same trailing parameters with the poses eliminated first:
+/// S^-1 P B P^T S^-1, S the Schur complement above, P = [-H_ep H_pp^+, I] (the linearised error of
+/// the extrinsics is -S^-1 P g for a gradient g on all blocks); unobservable directions as above.
+/// `hessian` and `meat` (n x n) in the same scaling. Two meats are used:
+/// - the empirical (cluster-robust) one, G = sum_i g_i g_i^T over the features' own gradients at
+///   the solution (RigProblem::linearize gradient_outer, with the information scaling): under the
+///   point-noise model E[G] = information, so it agrees with the Laplace form; what else moves a
+///   feature (association at voxel cuts, planes that are not quite planes) shows in the spread;
+/// - BALM2 eq. 52's B = sum_c L_c Sigma_c L_c^T from the per-point noise model (sandwichMeat), with
+///   the unscaled Hessian.
+Eigen::MatrixXd marginalSandwich(const Eigen::MatrixXd& hessian, const Eigen::MatrixXd& meat,
+                                 Eigen::Index first, const CovarianceSettings& settings = {});
+
+/// The covariance that covers both A and B (A positive definite, B positive semi-definite): in
+/// the basis that diagonalises both, the larger variance of the two on each axis. It is >= A and
+/// >= B, and equals A where B is smaller in every direction.
+Eigen::MatrixXd coveringCovariance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
+
+struct ExtrinsicCovariance {
+  Eigen::MatrixXd covariance;  ///< reported: the free extrinsic blocks in lidar order
+  Eigen::MatrixXd laplace;     ///< Laplace form (poses marginalised first)
+  Eigen::MatrixXd empirical;   ///< empirical sandwich (empty unless at_solution)
+  Eigen::MatrixXd model;       ///< eq. 52 sandwich from the point-noise model (empty unless at_solution)
+  std::vector<int> index;      ///< per lidar, its first row in covariance, -1 when fixed
+  Mat6 block(int k) const;
+  Eigen::Matrix<double, 12, 12> joint(int a, int b) const;
+};
+ExtrinsicCovariance extrinsicCovariance(const RigProblem& problem, const RigState& state,
+                                        const CovarianceSettings& settings = {}, bool at_solution = true);
+
 /// The 6x6 block of a covariance at parameter index `index`.
 Mat6 marginalBlock(const Eigen::MatrixXd& covariance, int index);
 

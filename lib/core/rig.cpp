@@ -128,12 +128,14 @@ struct Partial {
   double cost = 0.0;
   Eigen::VectorXd J;
   Eigen::MatrixXd H;
+  Eigen::MatrixXd G;  ///< sum of the features' gradient outer products, when asked for
 };
 
 }  // namespace
 
 void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd* J,
-                           Eigen::MatrixXd* H, bool information_scaling) const {
+                           Eigen::MatrixXd* H, bool information_scaling,
+                           Eigen::MatrixXd* gradient_outer) const {
   const int n = numParameters();
   const int nf = static_cast<int>(features_.size());
   // Fewer parts for small problems: each part holds a dense n x n Hessian.
@@ -143,6 +145,7 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
     Partial& out = parts[p];
     out.J = Eigen::VectorXd::Zero(n);
     out.H = Eigen::MatrixXd::Zero(n, n);
+    if (gradient_outer) out.G = Eigen::MatrixXd::Zero(n, n);
     std::vector<int> local_of_block(num_blocks_, -1);
     std::vector<int> blocks;
     std::vector<int> obs_index;
@@ -217,8 +220,12 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
       for (std::size_t a = 0; a < blocks.size(); ++a) {
         const int ga = 6 * blocks[a];
         out.J.segment<6>(ga) += w * Jt.segment<6>(6 * a);
-        for (std::size_t bb = 0; bb < blocks.size(); ++bb)
+        for (std::size_t bb = 0; bb < blocks.size(); ++bb) {
           out.H.block<6, 6>(ga, 6 * blocks[bb]) += w * Ht.block<6, 6>(6 * a, 6 * bb);
+          if (gradient_outer)
+            out.G.block<6, 6>(ga, 6 * blocks[bb]) +=
+                (w * w) * Jt.segment<6>(6 * a) * Jt.segment<6>(6 * bb).transpose();
+        }
       }
       for (int blk : blocks) local_of_block[blk] = -1;
     }
@@ -226,11 +233,13 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
   *cost = 0.0;
   *J = Eigen::VectorXd::Zero(n);
   *H = Eigen::MatrixXd::Zero(n, n);
+  if (gradient_outer) *gradient_outer = Eigen::MatrixXd::Zero(n, n);
   for (const auto& p : parts) {  // fixed order: identical for every thread count
     *cost += p.cost;
     if (p.J.size() == n) {
       *J += p.J;
       *H += p.H;
+      if (gradient_outer) *gradient_outer += p.G;
     }
   }
 }

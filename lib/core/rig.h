@@ -72,9 +72,11 @@ class RigProblem {
 
   /// Cost, exact gradient and Hessian of the weighted cost over the free blocks. With
   /// information_scaling each feature's terms are also divided by 2 sigma_i^2 (its noise sigma),
-  /// which turns H into the Laplace information of the free blocks.
+  /// which turns H into the Laplace information of the free blocks. gradient_outer, when given,
+  /// receives sum_i g_i g_i^T of the features' own (weighted, scaled) gradients g_i: the meat of
+  /// the empirical sandwich (covariance.h).
   void linearize(const RigState& state, double* cost, Eigen::VectorXd* J, Eigen::MatrixXd* H,
-                 bool information_scaling = false) const;
+                 bool information_scaling = false, Eigen::MatrixXd* gradient_outer = nullptr) const;
 
   /// state [+] dx on every free block.
   RigState plus(const RigState& state, const Eigen::VectorXd& dx) const;

@@ -1,5 +1,7 @@
 #include "core/stages.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <chrono>
 #include <numeric>
 
@@ -35,6 +37,26 @@ std::vector<char> baseConnectedKeyframes(const Features& features, int M, int ga
   return connected;
 }
 
+std::vector<char> basePinnedKeyframes(const Features& features, int M, int K, RigProblemSettings ps,
+                                      const RigState& state, double max_stddev_rad, double max_stddev_m) {
+  RigProblem problem(features, M, K, ps);
+  problem.updateWeights(state);
+  double cost;
+  Eigen::VectorXd J;
+  Eigen::MatrixXd H;
+  problem.linearize(state, &cost, &J, &H, /*information_scaling=*/true);
+  Vec6 lim;
+  lim << Vec3::Constant(max_stddev_rad), Vec3::Constant(max_stddev_m);
+  std::vector<char> pinned(M, 0);
+  for (int j = 0; j < M; ++j) {
+    const int i = problem.poseIndex(j);
+    if (i < 0) continue;
+    const Mat6 S = lim.asDiagonal() * H.block<6, 6>(i, i) * lim.asDiagonal();
+    pinned[j] = Eigen::SelfAdjointEigenSolver<Mat6>(S, Eigen::EigenvaluesOnly).eigenvalues()(0) >= 1.0;
+  }
+  return pinned;
+}
+
 StageRun runStage(Stage stage, const Features& features, int M, int K, const StageSettings& s,
                   RigState* state) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -51,6 +73,9 @@ StageRun runStage(Stage stage, const Features& features, int M, int K, const Sta
     ps.extrinsic_free.assign(K, 0);
     const std::vector<char> connected = baseConnectedKeyframes(features, M, s.gauge_keyframe);
     for (int j = 0; j < M; ++j) ps.pose_free[j] = ps.pose_free[j] && connected[j];
+    const std::vector<char> pinned = basePinnedKeyframes(features, M, K, ps, *state, s.pose_stage_max_stddev_rad,
+                                                         s.pose_stage_max_stddev_m);
+    for (int j = 0; j < M; ++j) ps.pose_free[j] = ps.pose_free[j] && pinned[j];
   } else if (stage == Stage::kExtrinsicsOnly) {
     ps.pose_free.assign(M, 0);
   }

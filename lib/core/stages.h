@@ -26,6 +26,9 @@ struct StageSettings {
   /// elsewhere) or free.
   std::vector<char> pose_free;
   std::vector<char> extrinsic_free;  ///< empty: all but the base
+  /// Stage 1 moves only the poses basePinnedKeyframes accepts at these conditional limits.
+  double pose_stage_max_stddev_rad = 0.1 * M_PI / 180.0;  ///< [rad]
+  double pose_stage_max_stddev_m = 0.01;                   ///< [m]
 };
 
 struct ScheduleSettings {
@@ -56,6 +59,16 @@ using AssociateFn = std::function<Features(const RigState& state, int round)>;
 /// two or more keyframes. Stage 1 may move only these; a small-FoV base with gaps between stops
 /// leaves the others to the joint stage, where every lidar's clusters connect them.
 std::vector<char> baseConnectedKeyframes(const Features& features, int num_keyframes, int gauge_keyframe);
+
+/// Keyframes whose pose the base lidar's own features pin in all six directions: the 6x6 block of
+/// the base-only Laplace information of pose j (the others held), scaled by the limits, has its
+/// smallest eigenvalue >= 1, i.e. a conditional 1-sigma within max_stddev_rad / max_stddev_m in
+/// every direction. A narrow base (a 38 deg cone that sees a wall, the floor and the ceiling)
+/// leaves a keyframe free to slide along the wall; stage 1 would move it there, and the joint
+/// stage, where every lidar pins it, could not bring it back. `problem_settings`: base only.
+std::vector<char> basePinnedKeyframes(const Features& features, int num_keyframes, int num_lidars,
+                                      RigProblemSettings problem_settings, const RigState& state,
+                                      double max_stddev_rad, double max_stddev_m);
 
 /// Runs one stage on the given features from `state` (updated in place).
 StageRun runStage(Stage stage, const Features& features, int num_keyframes, int num_lidars,

@@ -9,7 +9,6 @@
 #include <sstream>
 
 #include "core/cost.h"
-#include "core/covariance_sandwich.h"
 #include "core/noise_estimate.h"
 #include "core/voxel/association.h"
 #include "io/error.h"
@@ -172,7 +171,11 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
     h.seconds = r.seconds;
     result.iterations += r.lm.iterations;
     result.history.push_back(h);
-    if (log) log(h.name + ": " + r.lm.briefReport());
+    if (log)
+      log(h.name + ": " + r.lm.briefReport() +
+          (r.stage == Stage::kPosesOnly ? "; " + std::to_string(r.free_poses) + " of " + std::to_string(M - 1) +
+                                              " poses pinned by the base lidar alone were free"
+                                        : ""));
   }
   throwIfCancelled(settings.cancelled, "after the optimisation");
   const RigState& state = sr.state;
@@ -202,9 +205,7 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   // consistent in Monte Carlo (tests/slow/test_rig_nees.cpp) but on the sample sweep it is
   // 4-7x too small (NEES 35-45 vs the 99% bound 16.8): there the error is dominated by the
   // association (voxel cuts, trimming), not by point noise. It is kept alongside, not reported.
-  const Eigen::MatrixXd cov =
-      covarianceFromInformation(laplaceInformation(problem, state), settings.covariance);
-  const Eigen::MatrixXd cov_sandwich = sandwichCovariance(problem, state, settings.covariance);
+  const ExtrinsicCovariance cov = extrinsicCovariance(problem, state, settings.covariance);
 
   result.base_lidar = cap.lidars[0].name;
   result.keyframe_stamps_ns = cap.keyframe_stamps_ns;
@@ -232,9 +233,9 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
     lr.points = static_cast<std::int64_t>(res_after.points[k]);
     lr.scans = static_cast<int>(cap.lidars[k].scans.size());
     if (k > 0) {
-      lr.covariance = marginalBlock(cov, problem.extrinsicIndex(k));
-      lr.covariance_laplace = lr.covariance;
-      lr.covariance_sandwich = marginalBlock(cov_sandwich, problem.extrinsicIndex(k));
+      lr.covariance = cov.block(k);
+      lr.covariance_laplace = marginalBlock(cov.laplace, cov.index[k]);
+      lr.covariance_sandwich = marginalBlock(cov.empirical, cov.index[k]);
       lr.observability = analyseObservability(lr.covariance, settings.covariance);
       if (!lr.observability.ok) {
         degenerate = true;
@@ -255,8 +256,7 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
       if (a == 0) {
         p.covariance = result.lidars[b].covariance;
       } else {
-        p.covariance = relativeCovariance(
-            state.T_B_L[a], jointBlock(cov, problem.extrinsicIndex(a), problem.extrinsicIndex(b)));
+        p.covariance = relativeCovariance(state.T_B_L[a], cov.joint(a, b));
       }
       result.pairs.push_back(p);
     }

@@ -85,8 +85,8 @@ CheckReport checkCapture(const Config& config, const CheckSettings& settings, co
   ps.robust = ScheduleSettings{}.stage.robust;
   RigProblem problem(assoc.features, M, K, ps);
   problem.updateWeights(state);
-  const Eigen::MatrixXd cov =
-      covarianceFromInformation(laplaceInformation(problem, state), settings.covariance);
+  // The Laplace form alone: the empirical sandwich needs the solution, not the initial guess.
+  const ExtrinsicCovariance cov = extrinsicCovariance(problem, state, settings.covariance, /*at_solution=*/false);
 
   std::vector<int> planes(K, 0), covisible(K, 0);
   for (const auto& f : assoc.features) {
@@ -120,9 +120,8 @@ CheckReport checkCapture(const Config& config, const CheckSettings& settings, co
       c.reasons.push_back(who + "only " + std::to_string(c.planes) + " plane features found (need " +
                           std::to_string(settings.min_planes) + "); record where walls, floor and objects are in view");
     if (k > 0) {
-      const int idx = problem.extrinsicIndex(k);
-      if (idx >= 0) {
-        const Mat6 C = marginalBlock(cov, idx);
+      if (cov.index[k] >= 0) {
+        const Mat6 C = cov.block(k);
         for (int a = 0; a < 3; ++a) {
           c.stddev_rotation_deg(a) = std::sqrt(std::max(0.0, C(a, a))) / kDeg;
           c.stddev_translation_m(a) = std::sqrt(std::max(0.0, C(3 + a, 3 + a)));
