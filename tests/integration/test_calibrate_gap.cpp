@@ -113,10 +113,13 @@ const std::string kTurntable = "simulate --rig mid100-avia --scene outdoor --mod
                                "--base-lidar mid_left --wobble-deg 2 --stop-scan-s 0.3 --seed 11 "
                                "--init-error-deg 3 --init-error-m 0.1";
 
-// DISABLED: the accuracy is met (<= 0.011 deg / 2.7 mm over seeds 11-13) but not the NEES bound on
-// every seed: 19.7-24.0 for one lidar of seeds 12 and 13 (seed 12 also "not converged"); seed 11
-// passes. See docs/initial-guess.md "Initial trajectory". Run with --gtest_also_run_disabled_tests.
-TEST(CalibrateGap, DISABLED_MeetsTheBoundWithPosesFromTheTurntable) {
+// Issue 10's gap capture: status ok and the sample bounds. Measured 2026-12-13: mid_center
+// 0.0007 deg / 0.37 mm, NEES 7.07; mid_right 0.0030 deg / 0.52 mm, NEES 16.72 (the 99 % bound is
+// 16.81: the reported covariance is the covering of the Laplace, eq. 52 and empirical sandwich
+// forms, docs/algorithms.md "Reported covariance"; with the Laplace form alone 17.07). Before stage
+// 1 kept to the poses the base pins (stages.h basePinnedKeyframes) the errors were 0.87 / 1.62 mm
+// and the status degenerate.
+TEST(CalibrateGap, MeetsTheBoundWithPosesFromTheTurntable) {
   TempDir dir("rigcal_gap");
   const std::string sim = (dir.path / "sim").string(), out = (dir.path / "out").string();
   ASSERT_EQ(run(kTurntable + " --out " + sim, sim + ".log"), 0) << slurp(sim + ".log");

@@ -102,11 +102,11 @@ TEST(InitialGuessSim, Mid100AviaAutoWithEncoderPosesWithinBasin) {
   autoInitialGuessThenCalibrate("mid100-avia", "room", "", true, false);
 }
 
-// KNOWN FAILING, disabled (run with --gtest_also_run_disabled_tests; issue 10): the calibration
-// from there is accurate (0.016 / 0.035 / 0.038 deg, 1.2 / 1.6 / 1.7 mm) but exits 3: the joint
-// covariance's eigenvalue floor turns the MID-40 base's weak pose directions into "roll not
-// constrained" (sigma 0.13-0.17 deg). With the poses marginalised first (exact Schur complement)
-// the status is ok but the covariance is overconfident, NEES 23 / 54 / 59 > 16.8.
-TEST(InitialGuessSim, DISABLED_Mid100AviaAutoWithEncoderPosesThenCalibratesWithinBound) {
+// Issue 10: from that guess the calibration meets the sample bounds with status ok. It did not
+// before stage 1 moved only the poses the MID-40 base pins alone (stages.h basePinnedKeyframes;
+// stage 1 had slid 11 of 23 poses 1-24 m along the walls) and before the poses were marginalised
+// ahead of the unobservability floor (covariance.h). Measured 2026-12-13: mid_left / mid_right /
+// avia 0.023 / 0.0065 / 0.0093 deg, 0.18 / 0.58 / 1.66 mm, NEES 7.2 / 4.4 / 8.1; 265 s.
+TEST(InitialGuessSim, Mid100AviaAutoWithEncoderPosesThenCalibratesWithinBound) {
   autoInitialGuessThenCalibrate("mid100-avia", "room", "", true);
 }
