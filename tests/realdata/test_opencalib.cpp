@@ -143,8 +143,8 @@ TEST(OpenCalibStatic, InitialGuessReachesFinal) {
 // 3, default settings): left 0.14-0.42 deg / 23-30 mm apart, right 0.15-0.33 deg / 47-116 mm
 // (scene 0003's right lidar 10 cm further out in y), against 0.3 deg / 3 cm required. Why
 // (docs/initial-guess.md "OpenCalib static scenes: why the three calibrations disagree"): the
-// disagreement lies in x, y and yaw, the scenes' weakest directions, but at 13-67 times the
-// reported sigma (1-4 mm, 0.003-0.009 deg); changing only the association (final voxel 0.5-2 m,
+// disagreement lies in x, y (the scenes' weakest translation directions) and yaw, at 13-67 times
+// the reported sigma (1-4 mm, 0.003-0.009 deg); changing only the association (final voxel 0.5-2 m,
 // min_points, plane threshold, trimming, robust kernel, QT64 max range) moves one scene's result
 // as far as the scenes disagree (scene 0003 right y over 28 cm), and no such setting reaches the
 // bound (best: 0.43 deg / 36 mm left, 0.33 deg / 34 mm right at 0.5 m voxels); scene 0001's left
