@@ -20,9 +20,9 @@ using namespace rigcal;
 
 namespace {
 
-enum Form { kLaplace, kLaplaceEstimated, kSandwich, kForms };
+enum Form { kLaplace, kLaplaceEstimated, kSandwich, kReported, kForms };
 const char* const kFormNames[kForms] = {"Laplace (sigma = s_r)", "Laplace (sigma estimated)",
-                                        "sandwich"};
+                                        "sandwich", "reported (covering)"};
 
 struct NeesTable {
   std::vector<std::array<double, kForms>> mean_nees6;  ///< per lidar, mean NEES / 6 per form
@@ -67,10 +67,12 @@ NeesTable monteCarlo(int runs, const std::vector<PointNoiseModel>* models, doubl
     cov[kLaplace] = covarianceFromInformation(laplaceInformation(problem, est));
     cov[kLaplaceEstimated] = covarianceFromInformation(laplaceInformation(problem_est, est));
     cov[kSandwich] = sandwichCovariance(problem, est);
+    // What rigcal calibrate reports: poses marginalised first, covering of the three forms.
+    const ExtrinsicCovariance reported = extrinsicCovariance(problem, est);
     for (int k = 1; k < K; ++k) {
       const Vec6 d = boxminus(rig.truth.T_B_L[k], est.T_B_L[k]);  // T_true = T_est [+] d
       for (int f = 0; f < kForms; ++f) {
-        const Mat6 c = marginalBlock(cov[f], problem.extrinsicIndex(k));
+        const Mat6 c = f == kReported ? reported.block(k) : marginalBlock(cov[f], problem.extrinsicIndex(k));
         table.mean_nees6[k][f] += d.dot(c.ldlt().solve(d)) / 6.0 / runs;
       }
       table.mean_sigma_estimate_m[k] += level.sigma_m[k] / runs;
@@ -96,7 +98,7 @@ TEST(RigNees, IsotropicNoiseLaplaceAndSandwichConsistentOverMonteCarlo) {
   const NeesTable t = monteCarlo(100, nullptr, 0.02);
   printTable("isotropic noise 0.02 m, 100 runs", t);
   for (std::size_t k = 1; k < t.mean_nees6.size(); ++k)
-    for (int f : {kLaplace, kSandwich}) {
+    for (int f : {kLaplace, kSandwich, kReported}) {
       EXPECT_GE(t.mean_nees6[k][f], 0.7) << kFormNames[f] << " lidar " << k;
       EXPECT_LE(t.mean_nees6[k][f], 1.4) << kFormNames[f] << " lidar " << k;
     }
@@ -109,8 +111,9 @@ TEST(RigNees, RangeAngleNoiseSandwichConsistentOverMonteCarlo) {
   const std::vector<PointNoiseModel> models(4, model);
   const NeesTable t = monteCarlo(100, &models, model.range_sigma_m);
   printTable("range/angle noise s_r = 0.02 m, s_a = 0.1 deg, 100 runs", t);
-  for (std::size_t k = 1; k < t.mean_nees6.size(); ++k) {
-    EXPECT_GE(t.mean_nees6[k][kSandwich], 0.7) << "lidar " << k;
-    EXPECT_LE(t.mean_nees6[k][kSandwich], 1.4) << "lidar " << k;
-  }
+  for (std::size_t k = 1; k < t.mean_nees6.size(); ++k)
+    for (int f : {kSandwich, kReported}) {
+      EXPECT_GE(t.mean_nees6[k][f], 0.7) << kFormNames[f] << " lidar " << k;
+      EXPECT_LE(t.mean_nees6[k][f], 1.4) << kFormNames[f] << " lidar " << k;
+    }
 }
