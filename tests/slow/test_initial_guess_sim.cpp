@@ -9,6 +9,7 @@
 #include "support/cli.h"
 #include "support/sim_capture.h"
 
+#include <chrono>
 #include <iostream>
 #include <random>
 
@@ -17,6 +18,7 @@
 #include "io/rig_yaml.h"
 #include "pipeline/capture.h"
 #include "pipeline/initial_guess.h"
+#include "pipeline/keyframes.h"
 
 using namespace rigcal;
 using rigcal::test::run;
@@ -52,11 +54,35 @@ void autoInitialGuessThenCalibrate(const std::string& rig, const std::string& sc
   ASSERT_NE(slurp(sim + "/config.yaml").find("auto"), std::string::npos);
   if (encoder_poses) writeEncoderPoses(sim);
   const Config config = loadConfig(sim + "/config.yaml");
-  const Capture cap = readCapture(config, 2);
+  const LogFn log = [](const std::string& m) { std::cout << "  log: " << m << "\n"; };
+  const Capture cap = readCapture(config, 2, log);
   std::vector<LidarInitialGuess> details;
-  const std::vector<SE3> X = initialExtrinsics(config, cap, InitialGuessSettings{}, {}, &details);
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<SE3> X = initialExtrinsics(config, cap, InitialGuessSettings{}, log, &details);
+  std::cout << rig << ": initial guess " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+            << " s, trajectory from " << cap.trajectory_source << "\n";
   const auto truth = io::readGroundTruthExtrinsics(sim + "/ground_truth.yaml");
   ASSERT_EQ(details.size(), cap.lidars.size() - 1);
+  // The initial base trajectory against the true poses, both relative to the first keyframe: the
+  // worst keyframe.
+  {
+    const std::vector<StampedPose> poses = rigcal::test::groundTruthPoses(sim + "/ground_truth.yaml");
+    std::vector<std::int64_t> ps;
+    std::vector<SE3> pp;
+    for (const auto& p : poses) {
+      ps.push_back(p.stamp_ns);
+      pp.push_back(p.T_W_B);
+    }
+    const PoseTrack track(ps, pp);
+    double worst_rot = 0.0, worst_tr = 0.0;
+    const SE3 T0 = *track.at(cap.keyframe_stamps_ns.front(), 50'000'000);
+    for (std::size_t j = 0; j < cap.T_W_B.size(); ++j) {
+      const SE3 T = T0.inverse() * *track.at(cap.keyframe_stamps_ns[j], 50'000'000);
+      worst_rot = std::max(worst_rot, rotationDistance(cap.T_W_B[j], T) * 180 / M_PI);
+      worst_tr = std::max(worst_tr, translationDistance(cap.T_W_B[j], T));
+    }
+    std::cout << rig << ": initial trajectory worst keyframe " << worst_rot << " deg / " << worst_tr * 1000 << " mm\n";
+  }
   for (std::size_t k = 1; k < cap.lidars.size(); ++k) {
     const std::string& name = cap.lidars[k].name;
     const double rot = rotationDistance(X[k], truth.at(name)) * 180 / M_PI;
@@ -100,6 +126,15 @@ TEST(InitialGuessSim, CarRoof4AutoWithinBasinThenCalibrates) { autoInitialGuessT
 // Measured 2026-12-13: 0.56 deg / 40 mm, 0.64 / 13, 0.25 / 17 before the BA.
 TEST(InitialGuessSim, Mid100AviaAutoWithEncoderPosesWithinBasin) {
   autoInitialGuessThenCalibrate("mid100-avia", "room", "", true, false);
+}
+
+// KNOWN FAILING, disabled (issue 7): without encoder poses. The MID-40 base's own trajectory is
+// wrong (worst keyframe 139 deg / 16 m off), and so is every other lidar's own odometry, the
+// AVIA's included (smallest step inlier shares 0.05-0.26, 129-180 deg off; docs/initial-guess.md
+// "Reference lidar"), so no lidar can stand in for the base. Measured 2026-12-13: 178 / 16 /
+// 177 deg, 0.64-0.78 m off before the BA, 121-160 s.
+TEST(InitialGuessSim, DISABLED_Mid100AviaAutoWithinBasin) {
+  autoInitialGuessThenCalibrate("mid100-avia", "room", "", false, false);
 }
 
 // KNOWN FAILING, disabled (run with --gtest_also_run_disabled_tests; issue 10): the calibration
