@@ -105,7 +105,7 @@ Eigen::MatrixXd marginalSandwich(const Eigen::MatrixXd& hessian, const Eigen::Ma
   Eigen::VectorXd inv(m), unobservable(m);
   for (Eigen::Index i = 0; i < m; ++i) {
     const double l = es.eigenvalues()(i);
-    const bool seen = l > settings.relative_eigen_floor * top && 1.0 / l < kUnobservableVariance;
+    const bool seen = l > settings.relative_eigen_floor * top;  // relative only: any scaling of H
     inv(i) = seen ? 1.0 / l : 0.0;
     unobservable(i) = seen ? 0.0 : kUnobservableVariance;
   }

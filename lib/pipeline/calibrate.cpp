@@ -173,8 +173,8 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
     result.history.push_back(h);
     if (log)
       log(h.name + ": " + r.lm.briefReport() +
-          (r.stage == Stage::kPosesOnly ? "; " + std::to_string(r.free_poses) + " of " + std::to_string(M - 1) +
-                                              " poses pinned by the base lidar alone were free"
+          (r.stage == Stage::kPosesOnly ? "; moved " + std::to_string(r.free_poses) + " of " +
+                                              std::to_string(M - 1) + " poses (those the base lidar pins alone)"
                                         : ""));
   }
   throwIfCancelled(settings.cancelled, "after the optimisation");
