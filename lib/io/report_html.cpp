@@ -112,7 +112,8 @@ std::string report::html(const CalibrationResult& r, const MergedClouds& before,
          report::sci(r.cost_initial) + " &rarr; " + report::sci(r.cost_final) + " m&sup2; in " +
          std::to_string(r.iterations) + " iterations, " + fixedText(total_s, 2) + " s.</p>\n";
   out += "<h2>Summary</h2>\n<p class=\"note\">T_base_lidar maps points from the lidar frame into the base lidar "
-         "frame; angles intrinsic Z-Y-X (R = Rz(yaw) Ry(pitch) Rx(roll)); 1-sigma in the base frame.</p>\n" +
+         "frame; angles intrinsic Z-Y-X (R = Rz(yaw) Ry(pitch) Rx(roll)); 1-sigma in the base frame; " +
+         std::string(kSigmaNote) + ".</p>\n" +
          table(summaryTable(r), "summary");
   out += "<h2>Warnings</h2>\n";
   if (r.warnings.empty()) out += "<p>none</p>\n";

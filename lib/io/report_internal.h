@@ -12,6 +12,12 @@
 
 namespace rigcal::io::report {
 
+/// What the +- of the report mean (docs/algorithms.md "Reported covariance").
+inline constexpr const char* kSigmaNote =
+    "1-sigma from the reported covariance: it covers the point-noise model (Laplace form and BALM2 "
+    "eq. 52 sandwich) and the spread of the features' own gradients (empirical sandwich), with every "
+    "base pose marginalised";
+
 /// The numbers of one extrinsic as the report shows them.
 struct TransformView {
   SE3 T = SE3::Identity();

@@ -115,7 +115,7 @@ std::string reportText(const CalibrationResult& r, const std::vector<SharedPlane
          std::to_string(r.iterations) + " iterations; runtime " + fixedText(total_s, 2) + " s\n\n";
 
   out += "SUMMARY (T_base_lidar: lidar frame -> base frame; 1-sigma in the base frame)\n" +
-         aligned(report::summaryTable(r)) + "\n";
+         aligned(report::summaryTable(r)) + wrapped(std::string(report::kSigmaNote) + ".", "  ") + "\n";
   out += "WARNINGS\n";
   if (r.warnings.empty()) out += "  none\n";
   for (const std::string& w : r.warnings) {

@@ -66,6 +66,7 @@ fs::path findCloud(const fs::path& scene, const std::string& prefix) {
 
 struct SceneResult {
   std::map<std::string, SE3> initial_guess, final_calibration;
+  std::map<std::string, Mat6> covariance;  ///< the reported one
   int exit_code = -1;
 };
 
@@ -98,7 +99,10 @@ SceneResult runScene(const std::string& scene, const fs::path& work) {
   r.exit_code = run("calibrate --config " + (work / "config.yaml").string() + " --out " + out, out + ".log");
   if (fs::exists(out + "/results.yaml")) {
     const CalibrationResult res = io::readResults(out + "/results.yaml");
-    for (const auto& l : res.lidars) r.final_calibration[l.name] = l.T_base_lidar;
+    for (const auto& l : res.lidars) {
+      r.final_calibration[l.name] = l.T_base_lidar;
+      r.covariance[l.name] = l.covariance;
+    }
   } else {
     std::cout << slurp(out + ".log");
   }
@@ -148,7 +152,8 @@ TEST(OpenCalibStatic, InitialGuessReachesFinal) {
 // min_points, plane threshold, trimming, robust kernel, QT64 max range) moves one scene's result
 // as far as the scenes disagree (scene 0003 right y over 28 cm), and no such setting reaches the
 // bound (best: 0.43 deg / 36 mm left, 0.33 deg / 34 mm right at 0.5 m voxels); scene 0001's left
-// yaw stays 0.3-0.5 deg from the other two under every setting that keeps the far points.
+// yaw stays 0.3-0.5 deg from the other two under every setting that keeps the far points. Against
+// the reported covariances (covering form) the pairs are at Mahalanobis^2 36-908 (99 %: 16.8).
 TEST(OpenCalibStatic, DISABLED_ScenesAgree) {
   if (!fs::exists(kData)) GTEST_SKIP() << kData << " not found";
   const auto& results = sceneResults();
@@ -158,8 +163,14 @@ TEST(OpenCalibStatic, DISABLED_ScenesAgree) {
         if (a >= b) continue;
         const SE3& fa = ra.final_calibration.at(name);
         const SE3& fb = rb.final_calibration.at(name);
+        // The difference against the two reported covariances (first order, both in the base frame).
+        const Vec6 d = boxminus(fa, fb);
+        const Mat6 S = ra.covariance.at(name) + rb.covariance.at(name);
         std::cout << name << " " << a << " vs " << b << ": " << rotationDistance(fa, fb) * 180 / M_PI << " deg / "
-                  << translationDistance(fa, fb) * 1000 << " mm\n";
+                  << translationDistance(fa, fb) * 1000 << " mm, Mahalanobis^2 " << d.dot(S.ldlt().solve(d))
+                  << " (6 dof, 99 %: 16.8), 1-sigma of the difference [deg deg deg mm mm mm] "
+                  << (S.diagonal().cwiseSqrt().array() * (Vec6() << Vec3::Constant(180 / M_PI), Vec3::Constant(1000)).finished().array()).transpose()
+                  << "\n";
         EXPECT_LT(rotationDistance(fa, fb) * 180 / M_PI, 0.3) << name << " " << a << " " << b;
         EXPECT_LT(translationDistance(fa, fb), 0.03) << name << " " << a << " " << b;
       }
