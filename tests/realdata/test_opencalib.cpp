@@ -17,6 +17,7 @@
 #include <regex>
 #include <sstream>
 
+#include "core/covariance.h"
 #include "io/config.h"
 #include "io/results_io.h"
 #include "pipeline/capture.h"
@@ -67,6 +68,8 @@ fs::path findCloud(const fs::path& scene, const std::string& prefix) {
 struct SceneResult {
   std::map<std::string, SE3> initial_guess, final_calibration;
   std::map<std::string, Mat6> covariance;  ///< the reported one
+  std::map<std::string, Observability> observability;
+  CalibrationStatus status = CalibrationStatus::kNotConverged;
   int exit_code = -1;
 };
 
@@ -99,9 +102,11 @@ SceneResult runScene(const std::string& scene, const fs::path& work) {
   r.exit_code = run("calibrate --config " + (work / "config.yaml").string() + " --out " + out, out + ".log");
   if (fs::exists(out + "/results.yaml")) {
     const CalibrationResult res = io::readResults(out + "/results.yaml");
+    r.status = res.status;
     for (const auto& l : res.lidars) {
       r.final_calibration[l.name] = l.T_base_lidar;
       r.covariance[l.name] = l.covariance;
+      r.observability[l.name] = l.observability;
     }
   } else {
     std::cout << slurp(out + ".log");
@@ -125,12 +130,28 @@ const std::map<std::string, SceneResult>& sceneResults() {
 }  // namespace
 
 // Measured (2026-12-13): initial guess within 0.016-0.16 deg / 10-60 mm of the final calibration.
+// Every scene converges; 0002 and 0003 exit 3 (degenerate) since the reported covariance covers
+// the features' own spread: one static frame pins the QT64s' translation in x / y weakly (the
+// scenes disagree there by up to 11 cm, and the association alone moves 0003's right y by 28 cm).
+// A degenerate lidar must name translation x or y as its weakest axis.
 TEST(OpenCalibStatic, InitialGuessReachesFinal) {
   if (!fs::exists(kData)) GTEST_SKIP() << kData << " not found";
   for (const auto& [scene, r] : sceneResults()) {
-    EXPECT_EQ(r.exit_code, 0) << scene;
+    EXPECT_TRUE(r.exit_code == 0 || (r.exit_code == 3 && r.status == CalibrationStatus::kDegenerate))
+        << scene << ": exit " << r.exit_code << ", status " << toString(r.status);
     for (const std::string name : {"left", "right"}) {
       ASSERT_TRUE(r.final_calibration.count(name)) << scene << " " << name;
+      const Observability& o = r.observability.at(name);
+      std::cout << scene << " " << name << ": " << (o.ok ? "ok" : "degenerate") << ", " << o.description << "\n";
+      if (!o.ok) {
+        const Mat6& C = r.covariance.at(name);
+        Vec6 scaled = C.diagonal().cwiseSqrt();
+        scaled.head<3>() /= CovarianceSettings{}.max_stddev_rotation_deg * M_PI / 180;
+        scaled.tail<3>() /= CovarianceSettings{}.max_stddev_translation_m;
+        int weakest = 0;
+        scaled.maxCoeff(&weakest);
+        EXPECT_TRUE(weakest == 3 || weakest == 4) << scene << " " << name << ": weakest axis " << weakest;
+      }
       const SE3& g = r.initial_guess.at(name);
       const SE3& f = r.final_calibration.at(name);
       const Vec3 rpy = rpyFromRotation(f.linear()) * 180 / M_PI;
