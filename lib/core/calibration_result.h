@@ -40,11 +40,10 @@ struct LidarResult {
   std::string name;
   SE3 T_base_lidar = SE3::Identity();
   SE3 T_base_lidar_initial = SE3::Identity();
-  /// 6x6 of [rx ry rz tx ty tz], left [+] in the base frame: the covering of the two below
-  /// (covariance.h ExtrinsicCovariance)
+  /// 6x6 of [rx ry rz tx ty tz], left [+] in the base frame: the covering of the Laplace form
+  /// below and the two sandwich forms (covariance.h ExtrinsicCovariance)
   Mat6 covariance = Mat6::Zero();
   Mat6 covariance_laplace = Mat6::Zero();  ///< 2 sigma^2 H^-1 form, poses marginalised first
-  Mat6 covariance_sandwich = Mat6::Zero(); ///< empirical sandwich (spread of the features' gradients)
   Observability observability;
   double residual_rms_m_before = 0.0;
   double residual_rms_m = 0.0;             ///< after

@@ -235,7 +235,6 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
     if (k > 0) {
       lr.covariance = cov.block(k);
       lr.covariance_laplace = marginalBlock(cov.laplace, cov.index[k]);
-      lr.covariance_sandwich = marginalBlock(cov.empirical, cov.index[k]);
       lr.observability = analyseObservability(lr.covariance, settings.covariance);
       if (!lr.observability.ok) {
         degenerate = true;

@@ -101,14 +101,7 @@ Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log,
     base_poses.assign(base.size(), SE3::Identity());
     cap.trajectory_source = "static";
   } else if (!listing.poses_path.empty()) {
-    const std::vector<StampedPose> poses = readTumPoses(listing.poses_path);
-    std::vector<std::int64_t> ps;
-    std::vector<SE3> pp;
-    for (const auto& p : poses) {
-      ps.push_back(p.stamp_ns);
-      pp.push_back(p.T_W_B);
-    }
-    const PoseTrack track(ps, pp);
+    const PoseTrack track = poseTrackOf(readTumPoses(listing.poses_path));
     if (track.empty()) throw Error(ErrorKind::kData, listing.poses_path, "stamps are not increasing");
     for (const auto s : base_stamps) {
       const auto T = track.at(s, 50'000'000);

@@ -3,11 +3,22 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <utility>
 
 namespace rigcal {
 
 namespace {
 constexpr double kDegToRad = M_PI / 180.0;
+}
+
+PoseTrack poseTrackOf(const std::vector<StampedPose>& poses) {
+  std::vector<std::int64_t> stamps;
+  std::vector<SE3> T;
+  for (const auto& p : poses) {
+    stamps.push_back(p.stamp_ns);
+    T.push_back(p.T_W_B);
+  }
+  return PoseTrack(std::move(stamps), std::move(T));
 }
 
 PoseTrack::PoseTrack(std::vector<std::int64_t> stamps_ns, std::vector<SE3> T_W_B) {

@@ -8,6 +8,7 @@
 
 #include "core/se3.h"
 #include "io/config.h"  // KeyframeSettings (plain struct)
+#include "io/tum_poses.h"
 
 namespace rigcal {
 
@@ -35,6 +36,10 @@ class PoseTrack {
   std::vector<std::int64_t> stamps_;
   std::vector<SE3> poses_;
 };
+
+/// The track of stamped poses (poses.txt, the simulator's truth); empty when the stamps do not
+/// increase.
+PoseTrack poseTrackOf(const std::vector<StampedPose>& poses);
 
 struct Keyframe {
   std::size_t base_scan = 0;     ///< index into the base lidar's scans

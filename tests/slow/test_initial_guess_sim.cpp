@@ -66,14 +66,7 @@ void autoInitialGuessThenCalibrate(const std::string& rig, const std::string& sc
   // The initial base trajectory against the true poses, both relative to the first keyframe: the
   // worst keyframe.
   {
-    const std::vector<StampedPose> poses = rigcal::test::groundTruthPoses(sim + "/ground_truth.yaml");
-    std::vector<std::int64_t> ps;
-    std::vector<SE3> pp;
-    for (const auto& p : poses) {
-      ps.push_back(p.stamp_ns);
-      pp.push_back(p.T_W_B);
-    }
-    const PoseTrack track(ps, pp);
+    const PoseTrack track = poseTrackOf(rigcal::test::groundTruthPoses(sim + "/ground_truth.yaml"));
     double worst_rot = 0.0, worst_tr = 0.0;
     const SE3 T0 = *track.at(cap.keyframe_stamps_ns.front(), 50'000'000);
     for (std::size_t j = 0; j < cap.T_W_B.size(); ++j) {
