@@ -15,8 +15,8 @@
 #include <string>
 
 #include "commands.h"
-#include "io/error.h"
-#include "pipeline/bench_baselines.h"
+#include "rigcal/core/error.h"
+#include "rigcal/bench/baselines.h"
 #if __has_include("bench_suites.h")
 #include "bench_suites.h"
 #define RIGCAL_HAVE_BENCH_SUITES 1

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "commands.h"
-#include "io/error.h"
-#include "pipeline/bench_suites.h"
+#include "rigcal/core/error.h"
+#include "rigcal/bench/suites.h"
 
 namespace rigcal::app {
 

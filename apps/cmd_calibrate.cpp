@@ -10,11 +10,11 @@
 #include <thread>
 
 #include "commands.h"
-#include "io/config.h"
-#include "io/error.h"
-#include "io/results_io.h"
-#include "pipeline/calibrate.h"
-#include "pipeline/regress.h"
+#include "rigcal/io/config.h"
+#include "rigcal/core/error.h"
+#include "rigcal/io/results_io.h"
+#include "rigcal/pipeline/calibrate.h"
+#include "rigcal/pipeline/regress.h"
 #include "regress_output.h"
 
 namespace rigcal::app {

@@ -8,9 +8,9 @@
 #include <thread>
 
 #include "commands.h"
-#include "io/config.h"
-#include "io/error.h"
-#include "pipeline/check.h"
+#include "rigcal/io/config.h"
+#include "rigcal/core/error.h"
+#include "rigcal/pipeline/check.h"
 
 namespace rigcal::app {
 

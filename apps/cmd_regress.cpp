@@ -7,9 +7,9 @@
 #include <string>
 
 #include "commands.h"
-#include "io/error.h"
-#include "io/results_io.h"
-#include "pipeline/regress.h"
+#include "rigcal/core/error.h"
+#include "rigcal/io/results_io.h"
+#include "rigcal/pipeline/regress.h"
 #include "regress_output.h"
 
 namespace rigcal::app {

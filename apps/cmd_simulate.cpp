@@ -12,10 +12,10 @@
 #include <vector>
 
 #include "commands.h"
-#include "io/point_file_write.h"
-#include "io/rig_yaml.h"
-#include "sim/random.h"
-#include "sim/simulator.h"
+#include "rigcal/io/point_file_write.h"
+#include "rigcal/sim/rig_yaml.h"
+#include "rigcal/sim/random.h"
+#include "rigcal/sim/simulator.h"
 
 namespace rigcal::app {
 

@@ -9,8 +9,8 @@
 #include <spdlog/spdlog.h>
 
 #include "commands.h"
-#include "io/error.h"
-#include "rigcal_version.h"
+#include "rigcal/core/error.h"
+#include "rigcal/version.h"
 
 namespace rigcal::app {
 Command registerSimulate(CLI::App& parent, int argc, char** argv);

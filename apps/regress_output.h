@@ -11,7 +11,7 @@
 #include <string>
 
 #include "commands.h"
-#include "pipeline/regress.h"
+#include "rigcal/pipeline/regress.h"
 
 namespace rigcal::app {
 

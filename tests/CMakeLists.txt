@@ -11,7 +11,8 @@ target_compile_definitions(rigcal_test_support INTERFACE
   RIGCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RIGCAL_SHARED_DATA_DIR="${RIGCAL_SHARED_DATA_DIR}"
   RIGCAL_BINARY="$<TARGET_FILE:rigcal>")
-target_link_libraries(rigcal_test_support INTERFACE rigcal::pipeline GTest::gtest_main GTest::gmock)
+target_link_libraries(rigcal_test_support INTERFACE rigcal::pipeline rigcal::io rigcal::sim rigcal::search
+  rigcal::bench GTest::gtest_main GTest::gmock)
 
 foreach(label unit integration realdata slow)
   file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/test_*.cpp)

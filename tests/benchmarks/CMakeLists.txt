@@ -3,7 +3,7 @@ file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(src ${_benches})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE rigcal::pipeline benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE rigcal::pipeline rigcal::io rigcal::sim rigcal::search benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE RIGCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     RIGCAL_SHARED_DATA_DIR="${RIGCAL_SHARED_DATA_DIR}")
   rigcal_warnings(${name})

@@ -8,9 +8,9 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "core/voxel/association.h"
-#include "io/nearest_neighbors.h"
-#include "sim/simulator.h"
+#include "rigcal/core/voxel/association.h"
+#include "rigcal/search/nearest_neighbors.h"
+#include "rigcal/sim/simulator.h"
 
 using namespace rigcal;
 

@@ -1,8 +1,8 @@
 // Registration solvers: FS3R vs Umeyama/SVD vs Horn's 4x4 eigen-solver (3-D), and the Cayley
 // n-D solver vs SVD. Run: build/bin/bench_registration (results in docs/benchmarks.md).
-#include "core/registration/cayley.h"
-#include "core/registration/fs3r.h"
-#include "core/registration/umeyama.h"
+#include "rigcal/core/registration/cayley.h"
+#include "rigcal/core/registration/fs3r.h"
+#include "rigcal/core/registration/umeyama.h"
 
 #include <benchmark/benchmark.h>
 

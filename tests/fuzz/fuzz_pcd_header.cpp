@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <string>
 
-#include "io/error.h"
-#include "io/point_file.h"
+#include "rigcal/core/error.h"
+#include "rigcal/io/point_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);

@@ -6,10 +6,10 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/rig.h"
-#include "core/solver.h"
-#include "core/voxel/association.h"
-#include "sim/simulator.h"
+#include "rigcal/core/rig.h"
+#include "rigcal/core/solver.h"
+#include "rigcal/core/voxel/association.h"
+#include "rigcal/sim/simulator.h"
 
 using namespace rigcal;
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <tuple>
 
-#include "core/voxel/association.h"
-#include "sim/simulator.h"
+#include "rigcal/core/voxel/association.h"
+#include "rigcal/sim/simulator.h"
 
 using namespace rigcal;
 

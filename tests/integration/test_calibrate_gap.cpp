@@ -17,15 +17,15 @@
 #include <string>
 #include <vector>
 
-#include "core/stages.h"
-#include "core/voxel/association.h"
-#include "io/results_io.h"
-#include "io/rig_yaml.h"
-#include "io/tum_poses.h"
-#include "pipeline/initial_guess.h"
-#include "pipeline/rig_odometry.h"
-#include "sim/random.h"
-#include "sim/simulator.h"
+#include "rigcal/core/stages.h"
+#include "rigcal/core/voxel/association.h"
+#include "rigcal/io/results_io.h"
+#include "rigcal/sim/rig_yaml.h"
+#include "rigcal/io/tum_poses.h"
+#include "rigcal/pipeline/initial_guess.h"
+#include "rigcal/pipeline/rig_odometry.h"
+#include "rigcal/sim/random.h"
+#include "rigcal/sim/simulator.h"
 
 using namespace rigcal;
 using rigcal::test::run;

@@ -17,7 +17,7 @@
 #include <string>
 #include <thread>
 
-#include "io/results_io.h"
+#include "rigcal/io/results_io.h"
 #include "support/cli.h"
 #include "support/sim_capture.h"
 

@@ -10,8 +10,8 @@
 #include <fstream>
 #include <iterator>
 
-#include "io/results_io.h"
-#include "io/rig_yaml.h"
+#include "rigcal/io/results_io.h"
+#include "rigcal/sim/rig_yaml.h"
 
 using namespace rigcal;
 namespace fs = std::filesystem;

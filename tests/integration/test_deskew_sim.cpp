@@ -10,9 +10,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "pipeline/deskew.h"
-#include "pipeline/keyframes.h"
-#include "sim/simulator.h"
+#include "rigcal/pipeline/deskew.h"
+#include "rigcal/pipeline/keyframes.h"
+#include "rigcal/sim/simulator.h"
 
 using namespace rigcal;
 

@@ -5,7 +5,7 @@
 
 #include <iostream>
 
-#include "pipeline/initial_guess.h"
+#include "rigcal/pipeline/initial_guess.h"
 
 using namespace rigcal;
 

@@ -12,9 +12,9 @@
 #include <random>
 #include <string>
 
-#include "core/calibration_result.h"
-#include "core/se3.h"
-#include "io/results_io.h"
+#include "rigcal/core/calibration_result.h"
+#include "rigcal/core/se3.h"
+#include "rigcal/io/results_io.h"
 
 using namespace rigcal;
 namespace fs = std::filesystem;

@@ -1,8 +1,8 @@
 // The pose BA of BALM2 section VI-A and the rig BA recovery, gauge, robustness and staging tests.
 #include <gtest/gtest.h>
 
-#include "core/rig.h"
-#include "core/solver.h"
+#include "rigcal/core/rig.h"
+#include "rigcal/core/solver.h"
 #include "support/synthetic_rig.h"
 
 using namespace rigcal;

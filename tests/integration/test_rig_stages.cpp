@@ -1,7 +1,7 @@
 // The stage runner with a ground-truth association callback, and stage 1's connectivity rule.
 #include <gtest/gtest.h>
 
-#include "core/stages.h"
+#include "rigcal/core/stages.h"
 #include "support/synthetic_rig.h"
 
 using namespace rigcal;

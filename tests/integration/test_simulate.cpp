@@ -13,7 +13,7 @@
 #include <set>
 #include <sstream>
 
-#include "core/se3.h"
+#include "rigcal/core/se3.h"
 
 namespace fs = std::filesystem;
 using namespace rigcal;

@@ -1,7 +1,7 @@
 // ICP on real scans from ../shared/data: the Stanford bunny (bun045 -> bun000, reference bun.conf)
 // and a Velodyne HDL-32E pair (reference T_target_source.txt).
-#include "io/point_file.h"
-#include "pipeline/icp.h"
+#include "rigcal/io/point_file.h"
+#include "rigcal/pipeline/icp.h"
 
 #include <gtest/gtest.h>
 

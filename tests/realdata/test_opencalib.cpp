@@ -17,11 +17,11 @@
 #include <regex>
 #include <sstream>
 
-#include "core/covariance.h"
-#include "io/config.h"
-#include "io/results_io.h"
-#include "pipeline/capture.h"
-#include "pipeline/initial_guess.h"
+#include "rigcal/core/covariance.h"
+#include "rigcal/io/config.h"
+#include "rigcal/io/results_io.h"
+#include "rigcal/pipeline/capture.h"
+#include "rigcal/pipeline/initial_guess.h"
 
 using namespace rigcal;
 namespace fs = std::filesystem;

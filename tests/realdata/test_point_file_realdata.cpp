@@ -15,7 +15,7 @@
 #include <string>
 #include <unordered_set>
 
-#include "io/point_file.h"
+#include "rigcal/io/point_file.h"
 
 using namespace rigcal;
 

@@ -17,10 +17,10 @@
 #include <map>
 #include <random>
 
-#include "core/covariance.h"
-#include "core/rig.h"
-#include "core/solver.h"
-#include "sim/simulator.h"
+#include "rigcal/core/covariance.h"
+#include "rigcal/core/rig.h"
+#include "rigcal/core/solver.h"
+#include "rigcal/sim/simulator.h"
 
 using namespace rigcal;
 

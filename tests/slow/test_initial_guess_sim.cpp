@@ -13,12 +13,12 @@
 #include <iostream>
 #include <random>
 
-#include "io/config.h"
-#include "io/results_io.h"
-#include "io/rig_yaml.h"
-#include "pipeline/capture.h"
-#include "pipeline/initial_guess.h"
-#include "pipeline/keyframes.h"
+#include "rigcal/io/config.h"
+#include "rigcal/io/results_io.h"
+#include "rigcal/sim/rig_yaml.h"
+#include "rigcal/pipeline/capture.h"
+#include "rigcal/pipeline/initial_guess.h"
+#include "rigcal/pipeline/keyframes.h"
 
 using namespace rigcal;
 using rigcal::test::run;

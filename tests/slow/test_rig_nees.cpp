@@ -9,11 +9,11 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/covariance.h"
-#include "core/covariance_sandwich.h"
-#include "core/noise_estimate.h"
-#include "core/rig.h"
-#include "core/solver.h"
+#include "rigcal/core/covariance.h"
+#include "rigcal/core/covariance_sandwich.h"
+#include "rigcal/core/noise_estimate.h"
+#include "rigcal/core/rig.h"
+#include "rigcal/core/solver.h"
 #include "support/synthetic_rig.h"
 
 using namespace rigcal;

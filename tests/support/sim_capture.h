@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "io/tum_poses.h"
+#include "rigcal/io/tum_poses.h"
 #include "support/cli.h"
 
 namespace rigcal::test {

@@ -6,8 +6,8 @@
 #include <random>
 #include <vector>
 
-#include "core/observations.h"
-#include "core/rig.h"
+#include "rigcal/core/observations.h"
+#include "rigcal/core/rig.h"
 
 namespace rigcal::test {
 

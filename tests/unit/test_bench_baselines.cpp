@@ -7,10 +7,10 @@
 
 #include <random>
 
-#include "core/cost.h"
-#include "core/voxel/association.h"
-#include "pipeline/bench_baselines.h"
-#include "pipeline/bench_solver.h"
+#include "rigcal/core/cost.h"
+#include "rigcal/core/voxel/association.h"
+#include "rigcal/bench/baselines.h"
+#include "rigcal/bench/solver.h"
 
 namespace rigcal::bench {
 namespace {

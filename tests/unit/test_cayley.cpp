@@ -1,7 +1,7 @@
 // Cayley n-D registration (eq. 10-17) against the SVD reference, its pseudo-inverse branch and
 // its covariance (eq. 30-41) against Monte Carlo.
-#include "core/registration/cayley.h"
-#include "core/registration/umeyama.h"
+#include "rigcal/core/registration/cayley.h"
+#include "rigcal/core/registration/umeyama.h"
 
 #include <gtest/gtest.h>
 

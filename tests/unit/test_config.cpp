@@ -5,8 +5,8 @@
 #include <cmath>
 #include <string>
 
-#include "io/config.h"
-#include "io/error.h"
+#include "rigcal/io/config.h"
+#include "rigcal/core/error.h"
 
 using namespace rigcal;
 

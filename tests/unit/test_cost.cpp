@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "core/cost.h"
+#include "rigcal/core/cost.h"
 #include "support/numeric_diff.h"
 
 using namespace rigcal;

@@ -8,9 +8,9 @@
 
 #include <random>
 
-#include "core/covariance.h"
-#include "core/rig.h"
-#include "core/stages.h"
+#include "rigcal/core/covariance.h"
+#include "rigcal/core/rig.h"
+#include "rigcal/core/stages.h"
 #include "support/synthetic_rig.h"
 
 using namespace rigcal;

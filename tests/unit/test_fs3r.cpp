@@ -1,6 +1,6 @@
 // FS3R (Algorithm 1) against the weighted Umeyama/SVD reference and Horn's eigen-solver method.
-#include "core/registration/fs3r.h"
-#include "core/registration/umeyama.h"
+#include "rigcal/core/registration/fs3r.h"
+#include "rigcal/core/registration/umeyama.h"
 
 #include <gtest/gtest.h>
 

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "io/config.h"
-#include "io/error.h"
-#include "io/point_file.h"
+#include "rigcal/io/config.h"
+#include "rigcal/core/error.h"
+#include "rigcal/io/point_file.h"
 
 using namespace rigcal;
 namespace fs = std::filesystem;

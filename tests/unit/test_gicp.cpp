@@ -8,7 +8,7 @@
 #include <cmath>
 #include <random>
 
-#include "io/gicp.h"
+#include "rigcal/search/gicp.h"
 
 namespace {
 

@@ -1,6 +1,6 @@
 // ICP (point-to-point with FS3R, point-to-plane) and the k-d tree wrapper on synthetic clouds.
-#include "io/nearest_neighbors.h"
-#include "pipeline/icp.h"
+#include "rigcal/search/nearest_neighbors.h"
+#include "rigcal/pipeline/icp.h"
 
 #include <gtest/gtest.h>
 

@@ -11,7 +11,7 @@
 #include <map>
 #include <sstream>
 
-#include "io/integration_io.h"
+#include "rigcal/io/integration_io.h"
 #include "test_results_io_fixture.h"
 
 namespace fs = std::filesystem;

@@ -1,6 +1,6 @@
 // SE(n) -> SO(n+1) map (eq. 48-51) and covariance-preserving SE(3) interpolation (eq. 52-54).
-#include "core/registration/interpolation.h"
-#include "core/registration/se_n_map.h"
+#include "rigcal/core/registration/interpolation.h"
+#include "rigcal/core/registration/se_n_map.h"
 
 #include <gtest/gtest.h>
 

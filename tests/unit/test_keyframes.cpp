@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include "pipeline/deskew.h"
-#include "pipeline/keyframes.h"
+#include "rigcal/pipeline/deskew.h"
+#include "rigcal/pipeline/keyframes.h"
 
 using namespace rigcal;
 

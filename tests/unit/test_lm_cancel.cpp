@@ -2,7 +2,7 @@
 // the last accepted state (the hook rigcal calibrate's Ctrl-C handling uses, docs/reliability.md).
 #include <gtest/gtest.h>
 
-#include "core/solver.h"
+#include "rigcal/core/solver.h"
 
 namespace {
 

@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include "core/noise_estimate.h"
-#include "core/rig.h"
-#include "core/solver.h"
+#include "rigcal/core/noise_estimate.h"
+#include "rigcal/core/rig.h"
+#include "rigcal/core/solver.h"
 #include "support/synthetic_rig.h"
 
 using namespace rigcal;

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "io/error.h"
-#include "io/point_file.h"
+#include "rigcal/core/error.h"
+#include "rigcal/io/point_file.h"
 
 using namespace rigcal;
 namespace fs = std::filesystem;

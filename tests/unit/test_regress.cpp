@@ -9,9 +9,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/calibration_result.h"
-#include "core/se3.h"
-#include "pipeline/regress.h"
+#include "rigcal/core/calibration_result.h"
+#include "rigcal/core/se3.h"
+#include "rigcal/pipeline/regress.h"
 
 using namespace rigcal;
 

@@ -10,11 +10,11 @@
 #include <filesystem>
 #include <random>
 
-#include "io/error.h"
-#include "io/point_file.h"
-#include "io/outputs.h"
-#include "io/report.h"
-#include "io/report_internal.h"
+#include "rigcal/core/error.h"
+#include "rigcal/io/point_file.h"
+#include "rigcal/io/outputs.h"
+#include "rigcal/io/report.h"
+#include "report_internal.h"
 #include "test_results_io_fixture.h"
 
 namespace fs = std::filesystem;

@@ -10,9 +10,9 @@
 #include <fstream>
 #include <functional>
 
-#include "io/error.h"
-#include "io/results_io.h"
-#include "io/tum_poses.h"
+#include "rigcal/core/error.h"
+#include "rigcal/io/results_io.h"
+#include "rigcal/io/tum_poses.h"
 #include "test_results_io_fixture.h"
 
 namespace fs = std::filesystem;

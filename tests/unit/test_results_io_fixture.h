@@ -14,9 +14,9 @@
 #include <sstream>
 #include <string>
 
-#include "core/calibration_result.h"
-#include "core/se3.h"
-#include "io/merged_cloud.h"
+#include "rigcal/core/calibration_result.h"
+#include "rigcal/core/se3.h"
+#include "rigcal/io/merged_cloud.h"
 
 namespace rigcal::test {
 

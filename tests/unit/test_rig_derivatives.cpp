@@ -1,7 +1,7 @@
 // Chained J and H of the rig problem (eq. 54) against finite differences of the total cost.
 #include <gtest/gtest.h>
 
-#include "core/rig.h"
+#include "rigcal/core/rig.h"
 #include "support/numeric_diff.h"
 #include "support/synthetic_rig.h"
 

@@ -1,8 +1,8 @@
 // Covariance and observability of the extrinsics: degenerate captures are named, not hidden.
 #include <gtest/gtest.h>
 
-#include "core/covariance.h"
-#include "core/rig.h"
+#include "rigcal/core/covariance.h"
+#include "rigcal/core/rig.h"
 #include "support/synthetic_rig.h"
 
 using namespace rigcal;

@@ -3,10 +3,10 @@
 // sum, the isotropic noise moment, and the pseudo-inverse treatment of unobservable directions.
 #include <gtest/gtest.h>
 
-#include "core/covariance.h"
-#include "core/covariance_sandwich.h"
-#include "core/rig.h"
-#include "core/solver.h"
+#include "rigcal/core/covariance.h"
+#include "rigcal/core/covariance_sandwich.h"
+#include "rigcal/core/rig.h"
+#include "rigcal/core/solver.h"
 #include "support/numeric_diff.h"
 #include "support/synthetic_rig.h"
 

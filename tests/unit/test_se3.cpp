@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-#include "core/se3.h"
+#include "rigcal/core/se3.h"
 
 using namespace rigcal;
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <set>
 
-#include "sim/simulator.h"
+#include "rigcal/sim/simulator.h"
 
 using namespace rigcal;
 using namespace rigcal::sim;

@@ -4,9 +4,9 @@
 
 #include <filesystem>
 
-#include "io/point_file.h"
-#include "io/point_file_write.h"
-#include "sim/simulator.h"
+#include "rigcal/io/point_file.h"
+#include "rigcal/io/point_file_write.h"
+#include "rigcal/sim/simulator.h"
 
 using namespace rigcal;
 

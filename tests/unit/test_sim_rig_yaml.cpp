@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <fstream>
 
-#include "io/rig_yaml.h"
-#include "sim/rig.h"
+#include "rigcal/sim/rig_yaml.h"
+#include "rigcal/sim/rig.h"
 
 using namespace rigcal;
 

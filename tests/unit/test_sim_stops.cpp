@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "sim/simulator.h"
+#include "rigcal/sim/simulator.h"
 
 using namespace rigcal;
 using namespace rigcal::sim;

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <random>
 
-#include "io/error.h"
-#include "io/sweep_dir.h"
+#include "rigcal/core/error.h"
+#include "rigcal/io/sweep_dir.h"
 
 using namespace rigcal;
 namespace fs = std::filesystem;

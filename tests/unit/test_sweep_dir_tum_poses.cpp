@@ -7,8 +7,8 @@
 #include <fstream>
 #include <random>
 
-#include "io/error.h"
-#include "io/tum_poses.h"
+#include "rigcal/core/error.h"
+#include "rigcal/io/tum_poses.h"
 
 using namespace rigcal;
 namespace fs = std::filesystem;

@@ -5,7 +5,7 @@
 
 #include <numeric>
 
-#include "core/voxel/association.h"
+#include "rigcal/core/voxel/association.h"
 #include "test_voxel_scene.h"
 
 using namespace rigcal;

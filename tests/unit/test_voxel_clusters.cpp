@@ -4,9 +4,9 @@
 
 #include <random>
 
-#include "core/cluster.h"
-#include "core/voxel/cluster_builder.h"
-#include "core/voxel/voxel_cut.h"
+#include "rigcal/core/cluster.h"
+#include "rigcal/core/voxel/cluster_builder.h"
+#include "rigcal/core/voxel/voxel_cut.h"
 
 using namespace rigcal;
 

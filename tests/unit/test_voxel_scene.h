@@ -8,9 +8,9 @@
 #include <random>
 #include <vector>
 
-#include "core/scan.h"
-#include "core/se3.h"
-#include "core/voxel/association.h"
+#include "rigcal/core/scan.h"
+#include "rigcal/core/se3.h"
+#include "rigcal/core/voxel/association.h"
 
 namespace rigcal::test {
 

@@ -1,0 +1,4 @@
+# rigcal::bench - the benchmark baselines (per-point, 4-point, Ceres plane adjustment, GICP
+# calibration) and the suites behind `rigcal bench`. Never linked into the product libraries.
+rigcal_library(bench DEPS rigcal::pipeline rigcal::sim rigcal::search rigcal::io rigcal::core
+  PRIVATE_DEPS Ceres::ceres)

@@ -1,0 +1,368 @@
+#include "rigcal/pipeline/calibrate.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "rigcal/core/cost.h"
+#include "rigcal/core/noise_estimate.h"
+#include "rigcal/core/voxel/association.h"
+#include "rigcal/core/error.h"
+#include "rigcal/io/outputs.h"
+#include "rigcal/pipeline/initial_guess.h"
+#include "rigcal/io/report.h"
+#include "rigcal/io/results_io.h"
+
+namespace rigcal {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// RMS thickness sqrt(cost / N) of every feature seen by two or more scans, at a state.
+std::vector<double> featureThickness(const RigProblem& problem, const RigState& state) {
+  std::vector<double> out;
+  for (std::size_t i = 0; i < problem.features().size(); ++i) {
+    const auto world = problem.worldClusters(state, static_cast<int>(i));
+    if (world.size() < 2) continue;
+    PointCluster merged;
+    for (const auto& w : world) merged += w;
+    out.push_back(std::sqrt(std::max(0.0, featureCost(problem.features()[i].kind, merged)) / merged.N));
+  }
+  return out;
+}
+
+double overallRms(const ResidualStats& r) {
+  double s = 0.0, n = 0.0;
+  for (std::size_t k = 0; k < r.points.size(); ++k) {
+    s += r.sum_sq_m2[k];
+    n += r.points[k];
+  }
+  return n > 0.0 ? std::sqrt(s / n) : 0.0;
+}
+
+void throwIfCancelled(const CancelFn& cancelled, const std::string& where) {
+  if (cancelled && cancelled()) throw Error(ErrorKind::kInterrupted, "interrupted " + where);
+}
+
+std::string fmt(double v, int precision = 4) {
+  std::ostringstream os;
+  os.precision(precision);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+io::MergedClouds mergeClouds(const Capture& capture, const std::vector<SE3>& T_W_B,
+                             const std::vector<SE3>& T_B_L, std::size_t max_points) {
+  io::MergedClouds m;
+  std::size_t total = 0;
+  for (const auto& l : capture.lidars) {
+    m.lidar_names.push_back(l.name);
+    for (const auto& s : l.scans) total += s.size();
+  }
+  const std::size_t stride = std::max<std::size_t>(1, (total + max_points - 1) / std::max<std::size_t>(max_points, 1));
+  for (std::size_t k = 0; k < capture.lidars.size(); ++k) {
+    const auto& l = capture.lidars[k];
+    for (std::size_t i = 0; i < l.scans.size(); ++i) {
+      const Scan& s = l.scans[i];
+      const Eigen::Isometry3f G = (T_W_B[l.keyframe[i]] * T_B_L[k]).cast<float>();
+      const Eigen::Index n = static_cast<Eigen::Index>((s.size() + stride - 1) / stride);
+      Eigen::Matrix3Xf p(3, n);
+      std::vector<float> intensity;
+      for (Eigen::Index c = 0; c < n; ++c) {
+        p.col(c) = G * s.points.col(c * static_cast<Eigen::Index>(stride));
+        if (!s.intensity.empty()) intensity.push_back(s.intensity[c * stride]);
+      }
+      m.append(p, static_cast<std::int32_t>(k), intensity);
+    }
+  }
+  return m;
+}
+
+CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings, const LogFn& log) {
+  const auto t_start = Clock::now();
+  CalibrationRun run;
+  CalibrationResult& result = run.result;
+  run.capture = readCapture(config, settings.num_threads, log, settings.cancelled);
+  const Capture& cap = run.capture;
+  result.runtime.push_back({"read, keyframes, initial trajectory", since(t_start)});
+  const int M = static_cast<int>(cap.keyframe_stamps_ns.size());
+  const int K = static_cast<int>(cap.lidars.size());
+  if (log) log("keyframes: " + std::to_string(M) + " (trajectory from " + cap.trajectory_source + ")");
+
+  // Initial state.
+  RigState initial;
+  initial.T_W_B = cap.T_W_B;
+  std::vector<double> sigma(K, 0.02);
+  std::vector<bool> noise_given(K, false);
+  VoxelSettings vs = settings.association;
+  vs.num_threads = settings.num_threads;
+  vs.noise_models.clear();
+  // Initial extrinsics: the config's, or automatic (`auto`, static captures; initial_guess.h).
+  const auto t_initial = Clock::now();
+  initial.T_B_L = initialExtrinsics(config, cap, settings.initial_guess, log);
+  result.runtime.push_back({"initial extrinsics", since(t_initial)});
+  throwIfCancelled(settings.cancelled, "after the initial extrinsics");
+  for (int k = 0; k < K; ++k) {
+    const LidarSettings* ls = config.lidar(cap.lidars[k].name);
+    PointNoiseModel model;
+    if (ls && ls->noise) {
+      model = PointNoiseModel{ls->noise->range_sigma_m, ls->noise->angle_sigma_deg * M_PI / 180.0};
+      sigma[k] = ls->noise->range_sigma_m;
+      noise_given[k] = true;
+    }
+    vs.noise_models.push_back(model);
+  }
+
+  // Association callback over every (keyframe, lidar) scan.
+  AssociationInput in;
+  for (int k = 0; k < K; ++k)
+    for (std::size_t i = 0; i < cap.lidars[k].scans.size(); ++i)
+      in.scans.push_back(ScanRef{cap.lidars[k].keyframe[i], k, &cap.lidars[k].scans[i]});
+  VoxelAssociator associator(vs);
+  AssociationResult last;
+  double t_assoc = 0.0;
+  const AssociateFn associate = [&](const RigState& state, int round) {
+    throwIfCancelled(settings.cancelled, "before association round " + std::to_string(round + 1));
+    const auto t0 = Clock::now();
+    in.T_W_B = state.T_W_B;
+    in.T_B_L = state.T_B_L;
+    last = associator.associate(in, static_cast<std::size_t>(round));
+    if (!last.ok()) throw Error(ErrorKind::kData, "association: " + last.message);
+    t_assoc += since(t0);
+    if (log) log("association round " + std::to_string(round + 1) + ": " + std::to_string(last.features.size()) +
+                 " plane features, " + std::to_string(last.stats.points_used) + " points");
+    return last.features;
+  };
+
+  ScheduleSettings schedule = settings.schedule;
+  schedule.stage.noise_sigma_m = sigma;
+  schedule.stage.num_threads = settings.num_threads;
+  schedule.stage.lm.cancelled = settings.cancelled;
+
+  // Before: the coarse association at the initial state.
+  const Features before_features = associate(initial, 0);
+  RigProblemSettings ps;
+  ps.noise_sigma_m = sigma;
+  ps.num_threads = settings.num_threads;
+  ps.robust = schedule.stage.robust;
+  RigProblem before_problem(before_features, M, K, ps);
+  const ResidualStats res_before = before_problem.residuals(initial);
+  result.thickness_before_m = featureThickness(before_problem, initial);
+  result.cost_initial = before_problem.cost(initial);
+
+  const auto t_opt = Clock::now();
+  const ScheduleResult sr = runSchedule(initial, M, K, associate, schedule);
+  for (const auto& r : sr.runs) {
+    StageHistory h;
+    h.name = "round " + std::to_string(r.round + 1) + " / " + toString(r.stage);
+    h.cost = r.lm.cost_history;
+    h.iterations = r.lm.iterations;
+    h.termination = toString(r.lm.status);
+    h.seconds = r.seconds;
+    result.iterations += r.lm.iterations;
+    result.history.push_back(h);
+    if (log)
+      log(h.name + ": " + r.lm.briefReport() +
+          (r.stage == Stage::kPosesOnly ? "; moved " + std::to_string(r.free_poses) + " of " +
+                                              std::to_string(M - 1) + " poses (those the base lidar pins alone)"
+                                        : ""));
+  }
+  throwIfCancelled(settings.cancelled, "after the optimisation");
+  const RigState& state = sr.state;
+
+  // After: the finest association at the final state.
+  const Features final_features = associate(state, schedule.rounds - 1);
+  result.runtime.push_back({"association", t_assoc});
+  result.runtime.push_back({"optimisation", since(t_opt) - t_assoc});
+  const auto t_cov = Clock::now();
+  // Noise level per lidar: given, or the chi-square estimate from the residuals at the solution.
+  NoiseLevel noise;
+  {
+    RigProblem probe(final_features, M, K, ps);
+    probe.updateWeights(state);
+    NoiseLevelSettings ns;
+    for (int k = 0; k < K; ++k) ns.given_sigma_m.push_back(noise_given[k] ? sigma[k] : 0.0);
+    noise = estimateNoiseLevel(probe, state, ns);
+  }
+  sigma = noise.sigma_m;
+  ps.noise_sigma_m = sigma;
+  RigProblem problem(final_features, M, K, ps);
+  problem.updateWeights(state);
+  const ResidualStats res_after = problem.residuals(state);
+  result.thickness_after_m = featureThickness(problem, state);
+  result.cost_final = problem.cost(state);
+  // Reported: the Laplace form 2 sigma^2 H^-1. The sandwich form (eq. 52, point noise only) is
+  // consistent in Monte Carlo (tests/slow/test_rig_nees.cpp) but on the sample sweep it is
+  // 4-7x too small (NEES 35-45 vs the 99% bound 16.8): there the error is dominated by the
+  // association (voxel cuts, trimming), not by point noise. It is kept alongside, not reported.
+  const ExtrinsicCovariance cov = extrinsicCovariance(problem, state, settings.covariance);
+
+  result.base_lidar = cap.lidars[0].name;
+  result.keyframe_stamps_ns = cap.keyframe_stamps_ns;
+  result.T_W_B = state.T_W_B;
+  result.map_thickness_m_before = overallRms(res_before);
+  result.map_thickness_m_after = overallRms(res_after);
+  result.covisibility = Eigen::MatrixXi::Zero(K, K);
+  for (const auto& f : final_features) {
+    std::vector<char> seen(K, 0);
+    for (const auto& o : f.observations) seen[o.lidar] = 1;
+    for (int a = 0; a < K; ++a)
+      for (int b = 0; b < K; ++b) result.covisibility(a, b) += seen[a] && seen[b];
+  }
+  bool degenerate = false;
+  for (int k = 0; k < K; ++k) {
+    LidarResult lr;
+    lr.name = cap.lidars[k].name;
+    lr.T_base_lidar = state.T_B_L[k];
+    lr.T_base_lidar_initial = initial.T_B_L[k];
+    lr.residual_rms_m_before = res_before.rms(k);
+    lr.residual_rms_m = res_after.rms(k);
+    lr.noise_sigma_m = sigma[k];
+    lr.noise_estimated = noise.source[k] != NoiseLevelSource::kGiven;
+    lr.features = res_after.features[k];
+    lr.points = static_cast<std::int64_t>(res_after.points[k]);
+    lr.scans = static_cast<int>(cap.lidars[k].scans.size());
+    if (k > 0) {
+      lr.covariance = cov.block(k);
+      lr.covariance_laplace = marginalBlock(cov.laplace, cov.index[k]);
+      lr.observability = analyseObservability(lr.covariance, settings.covariance);
+      if (!lr.observability.ok) {
+        degenerate = true;
+        result.warnings.push_back("lidar " + lr.name + ": " + lr.observability.description);
+      }
+    } else {
+      lr.observability.description = "base lidar (defines the frame)";
+    }
+    result.lidars.push_back(lr);
+  }
+  for (int a = 0; a < K; ++a) {
+    for (int b = a + 1; b < K; ++b) {
+      LidarPairResult p;
+      p.a = cap.lidars[a].name;
+      p.b = cap.lidars[b].name;
+      p.T_a_b = state.T_B_L[a].inverse() * state.T_B_L[b];
+      p.shared_features = result.covisibility(a, b);
+      if (a == 0) {
+        p.covariance = result.lidars[b].covariance;
+      } else {
+        p.covariance = relativeCovariance(state.T_B_L[a], cov.joint(a, b));
+      }
+      result.pairs.push_back(p);
+    }
+  }
+  result.runtime.push_back({"covariance", since(t_cov)});
+  throwIfCancelled(settings.cancelled, "after the covariance");
+  for (const auto& w : cap.warnings) result.warnings.push_back(w);
+  if (!sr.converged) result.warnings.push_back("the last joint stage did not converge");
+  result.status = degenerate ? CalibrationStatus::kDegenerate
+                             : sr.converged ? CalibrationStatus::kOk : CalibrationStatus::kNotConverged;
+
+  const auto t_merge = Clock::now();
+  run.before = mergeClouds(cap, initial.T_W_B, initial.T_B_L);
+  run.after = mergeClouds(cap, state.T_W_B, state.T_B_L);
+  result.runtime.push_back({"merged maps", since(t_merge)});
+  throwIfCancelled(settings.cancelled, "after the merged maps");
+  result.config_echo["config"] = fs::absolute(config.source_path).lexically_normal().string();
+  result.config_echo["data"] = fs::absolute(config.data_dir).lexically_normal().string();
+  result.config_echo["base_lidar"] = config.base_lidar;
+  result.config_echo["keyframes"] = std::to_string(M);
+  result.config_echo["threads"] = std::to_string(settings.num_threads);
+  for (int k = 0; k < K; ++k)
+    result.config_echo["noise." + cap.lidars[k].name] =
+        fmt(sigma[k]) + " m (" + toString(noise.source[k]) + ")";
+  return run;
+}
+
+std::vector<std::string> writeOutputs(const CalibrationRun& run, const std::string& out_dir,
+                                      const CancelFn& cancelled) {
+  const fs::path out = fs::absolute(out_dir).lexically_normal();
+  const fs::path parent = out.parent_path();
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) throw Error(ErrorKind::kUsage, parent.string(), "cannot create the output folder's parent: " + ec.message());
+  const std::string tag = std::to_string(::getpid());
+  const fs::path tmp = parent / (out.filename().string() + ".tmp-" + tag);
+  fs::remove_all(tmp, ec);
+  fs::create_directory(tmp, ec);
+  if (ec) throw Error(ErrorKind::kUsage, tmp.string(), "cannot create: " + ec.message());
+  std::vector<std::string> files;
+  try {
+    throwIfCancelled(cancelled, "before writing " + out.string());
+    files = io::writeOutputs(run.result, run.before, run.after, tmp.string());
+    throwIfCancelled(cancelled, "while writing " + out.string() + " (nothing was moved into place)");
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+  // Swap in: the old OUT (if any) moves aside, the new one takes its name, the old one goes.
+  const fs::path old = parent / (out.filename().string() + ".old-" + tag);
+  const bool had_old = fs::exists(out);
+  if (had_old) fs::rename(out, old);
+  fs::rename(tmp, out, ec);
+  if (ec) {
+    if (had_old) fs::rename(old, out);
+    fs::remove_all(tmp);
+    throw Error(ErrorKind::kUsage, out.string(), "cannot move the results into place: " + ec.message());
+  }
+  if (had_old) fs::remove_all(old, ec);
+  for (auto& f : files) f = (out / fs::path(f).filename()).string();
+  return files;
+}
+
+std::vector<std::string> rebuildReport(const std::string& out_dir, const std::string& config_path,
+                                       const LogFn& log) {
+  const std::string results = (fs::path(out_dir) / "results.yaml").string();
+  if (!fs::exists(results))
+    throw Error(ErrorKind::kUsage, results, "not found: is this the OUT folder of a calibrate run?");
+  CalibrationRun run;
+  run.result = io::readResults(results);
+  std::string path = config_path;
+  if (path.empty()) {
+    const auto it = run.result.config_echo.find("config");
+    if (it == run.result.config_echo.end() || it->second.empty())
+      throw Error(ErrorKind::kUsage, results, "no config recorded; pass --config");
+    path = it->second;
+  }
+  const Config config = loadConfig(path);
+  run.capture = readCapture(config, 1, log);
+  if (run.capture.keyframe_stamps_ns != run.result.keyframe_stamps_ns)
+    throw Error(ErrorKind::kData, path, "the capture's keyframes differ from those in " + results);
+  std::vector<SE3> initial_T_B_L, final_T_B_L;
+  for (const auto& l : run.capture.lidars) {
+    const auto it = std::find_if(run.result.lidars.begin(), run.result.lidars.end(),
+                                 [&](const LidarResult& r) { return r.name == l.name; });
+    if (it == run.result.lidars.end()) throw Error(ErrorKind::kData, results, "lidars." + l.name + ": missing");
+    initial_T_B_L.push_back(it->T_base_lidar_initial);
+    final_T_B_L.push_back(it->T_base_lidar);
+  }
+  run.before = mergeClouds(run.capture, run.capture.T_W_B, initial_T_B_L);
+  run.after = mergeClouds(run.capture, run.result.T_W_B, final_T_B_L);
+  // Write beside, then rename over the old report files one by one (each file whole).
+  const fs::path tmp = fs::path(out_dir) / (".report.tmp-" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  std::vector<std::string> written;
+  try {
+    for (const auto& f : io::writeReport(run.result, run.before, run.after, tmp.string())) {
+      const fs::path dst = fs::path(out_dir) / fs::path(f).filename();
+      fs::rename(f, dst);
+      written.push_back(dst.string());
+    }
+  } catch (...) {
+    fs::remove_all(tmp);
+    throw;
+  }
+  fs::remove_all(tmp);
+  return written;
+}
+
+}  // namespace rigcal

@@ -1,0 +1,239 @@
+#include "rigcal/sim/simulator.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+#include "rigcal/sim/random.h"
+
+namespace rigcal::sim {
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+struct ScanJob {
+  std::size_t lidar = 0;   // index into the result's lidars
+  std::size_t scan = 0;    // index into that lidar's scans
+  std::int64_t stamp_ns = 0;
+};
+
+// Any unit vector orthogonal to d, and a second completing the basis.
+void orthoBasis(const Vec3& d, Vec3* e1, Vec3* e2) {
+  const Vec3 a = std::abs(d.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  *e1 = d.cross(a).normalized();
+  *e2 = d.cross(*e1);
+}
+
+// Ray-casts one scan. Each point is measured in the lidar frame at its own firing time, so a
+// moving rig gives motion-distorted scans (the consumer deskews with time_s).
+Scan simulateScan(const Scene& scene, const SimulatedLidar& lidar, const Trajectory& trajectory,
+                  std::int64_t stamp_ns, bool moving, const NoiseSettings& noise, Rng rng) {
+  const LidarModel& m = lidar.model;
+  const double t0 = trajectory.timeOf(stamp_ns);
+  const std::vector<Beam> beams = scanBeams(m, t0);
+  const double sigma_r = lidar.range_sigma_m, sigma_a = lidar.angle_sigma_deg * kDeg;
+  const double dropout = noise.dropout ? m.noise.dropout : 0.0;
+
+  Scan scan;
+  scan.stamp_ns = stamp_ns;
+  std::vector<Vec3> points;
+  points.reserve(beams.size());
+  scan.intensity.reserve(beams.size());
+  scan.time_s.reserve(beams.size());
+  scan.label.reserve(beams.size());
+
+  SE3 T_S_L = trajectory.T_S_B(t0) * lidar.T_B_L;
+  double pose_dt = 0.0;
+  for (const Beam& beam : beams) {
+    if (moving && beam.dt_s != pose_dt) {
+      pose_dt = beam.dt_s;
+      T_S_L = trajectory.T_S_B(t0 + pose_dt) * lidar.T_B_L;
+    }
+    // Draw all numbers of a ray whether or not it returns, so the stream stays aligned.
+    const double u_drop = rng.uniform();
+    const double n_r = rng.normal(), n_a1 = rng.normal(), n_a2 = rng.normal();
+    if (u_drop < dropout) continue;
+    const Vec3 dir_S = T_S_L.linear() * beam.dir_L;
+    const auto hit = scene.cast(T_S_L.translation(), dir_S, m.min_range_m, m.max_range_m);
+    if (!hit) continue;
+    const Face& face = scene.faces[static_cast<std::size_t>(hit->face_index)];
+    // Noise model of PointNoiseModel: range noise along the ray, angular noise across it.
+    Vec3 e1, e2;
+    orthoBasis(beam.dir_L, &e1, &e2);
+    const Vec3 dir_noisy = (beam.dir_L + sigma_a * (n_a1 * e1 + n_a2 * e2)).normalized();
+    const double range = hit->range_m + sigma_r * n_r;
+    points.push_back(range * dir_noisy);
+    const double incidence = std::abs(face.normal().dot(dir_S));
+    scan.intensity.push_back(static_cast<float>(255.0 * face.reflectivity * incidence));
+    scan.time_s.push_back(moving ? static_cast<float>(beam.dt_s) : 0.0f);
+    scan.label.push_back(face.id);
+  }
+  scan.points.resize(3, static_cast<Eigen::Index>(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    scan.points.col(static_cast<Eigen::Index>(i)) = points[i].cast<float>();
+  }
+  return scan;
+}
+
+std::string validateSettings(const SimulationSettings& s) {
+  const std::string rig_error = s.rig.validate();
+  if (!rig_error.empty()) return rig_error;
+  const SweepSettings& w = s.sweep;
+  if (w.mode == SweepMode::kStopAndGo) {
+    if (w.stop_angles_deg.empty() && w.stops < 1) return "sweep.stops must be >= 1";
+    for (double a : w.stop_angles_deg)
+      if (!std::isfinite(a)) return "sweep.stop_angles_deg must be finite";
+    for (const RigLidar& l : s.rig.lidars) {
+      if (l.clock_offset_s + l.model.scan_period_s > w.stop_interval_s) {
+        return "sweep.stop_interval_s must exceed every lidar's clock offset + scan period (lidar '" +
+               l.name + "')";
+      }
+    }
+  }
+  if (w.mode == SweepMode::kContinuous && w.rate_deg_s <= 0) return "sweep.rate_deg_s must be > 0";
+  if (w.mode == SweepMode::kVehicleLoop && (w.loop_radius_m <= 0 || w.loop_speed_m_s <= 0)) {
+    return "sweep.loop_radius_m and loop_speed_m_s must be > 0";
+  }
+  if (w.sweep_angle_deg <= 0) return "sweep.sweep_angle_deg must be > 0";
+  if (w.keyframe_every < 1) return "sweep.keyframe_every must be >= 1";
+  if (s.noise.scale < 0) return "noise.scale must be >= 0";
+  if (s.scene.length_m <= 0 || s.scene.width_m <= 0 || s.scene.height_m <= 0) {
+    return "scene sizes must be > 0";
+  }
+  return "";
+}
+}  // namespace
+
+SE3 SimulationResult::T_W_B(std::int64_t stamp_ns) const {
+  return T_S_W.inverse() * trajectory.T_S_B(trajectory.timeOf(stamp_ns));
+}
+
+const SimulatedLidar* SimulationResult::lidar(const std::string& name) const {
+  for (const SimulatedLidar& l : lidars) {
+    if (l.name == name) return &l;
+  }
+  return nullptr;
+}
+
+const ScenePlane* SimulationResult::plane(int id) const {
+  if (id < 0 || id >= static_cast<int>(planes.size())) return nullptr;
+  return &planes[static_cast<std::size_t>(id)];
+}
+
+SimulationResult simulate(const SimulationSettings& settings) {
+  SimulationResult result;
+  const std::string error = validateSettings(settings);
+  if (!error.empty()) {
+    result.message = error;
+    return result;
+  }
+  const Scene scene = makeScene(settings.scene);
+  result.scene_name = scene.name;
+  result.base_lidar = settings.rig.base_lidar;
+  result.trajectory = Trajectory(settings.sweep, settings.seed);
+  const Trajectory& trajectory = result.trajectory;
+  const SweepSettings& sweep = settings.sweep;
+  const bool stop_and_go = sweep.mode == SweepMode::kStopAndGo;
+
+  // Base lidar first, then the rig's order.
+  std::vector<const RigLidar*> order;
+  order.push_back(&settings.rig.lidars[static_cast<std::size_t>(settings.rig.index(settings.rig.base_lidar))]);
+  for (const RigLidar& l : settings.rig.lidars) {
+    if (l.name != settings.rig.base_lidar) order.push_back(&l);
+  }
+
+  // Scan schedule: stamps per lidar on the common clock.
+  std::vector<ScanJob> jobs;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const RigLidar& rl = *order[k];
+    SimulatedLidar sl;
+    sl.name = rl.name;
+    sl.model = rl.model;
+    sl.range_sigma_m = rl.model.noise.range_sigma_m * settings.noise.scale;
+    sl.angle_sigma_deg = rl.model.noise.angle_sigma_deg * settings.noise.scale;
+    sl.T_B_L = rl.T_B_L;
+    sl.clock_offset_s = rl.clock_offset_s;
+    std::vector<double> starts;
+    if (stop_and_go) {
+      for (int j = 0; j < trajectory.stopCount(); ++j) starts.push_back(trajectory.stopTime(j) + rl.clock_offset_s);
+    } else {
+      const double period = rl.model.scan_period_s;
+      for (int j = 0; rl.clock_offset_s + (j + 1) * period <= trajectory.duration() + 1e-9; ++j) {
+        starts.push_back(rl.clock_offset_s + j * period);
+      }
+    }
+    for (std::size_t j = 0; j < starts.size(); ++j) {
+      jobs.push_back({k, j, trajectory.stampNs(starts[j])});
+    }
+    sl.scans.resize(starts.size());
+    result.lidars.push_back(std::move(sl));
+  }
+
+  // Keyframes are base-lidar scans: every stop, or every keyframe_every-th scan.
+  for (const ScanJob& job : jobs) {
+    if (job.lidar != 0) continue;
+    if (stop_and_go || job.scan % static_cast<std::size_t>(sweep.keyframe_every) == 0) {
+      result.keyframe_stamps_ns.push_back(job.stamp_ns);
+    }
+  }
+  if (result.keyframe_stamps_ns.empty()) {
+    result.message = "the sweep is too short for one scan of the base lidar";
+    return result;
+  }
+  result.T_S_W = trajectory.T_S_B(trajectory.timeOf(result.keyframe_stamps_ns.front()));
+
+  // Every scan has its own random stream, so the output does not depend on the thread count.
+  std::atomic<std::size_t> next{0};
+  auto worker = [&]() {
+    for (std::size_t i = next++; i < jobs.size(); i = next++) {
+      const ScanJob& job = jobs[i];
+      SimulatedLidar& sl = result.lidars[job.lidar];
+      sl.scans[job.scan] = simulateScan(scene, sl, trajectory, job.stamp_ns, !stop_and_go,
+                                        settings.noise, Rng(mixSeed(settings.seed, job.lidar, job.scan)));
+    }
+  };
+  const int n_threads = std::max(1, settings.num_threads);
+  std::vector<std::thread> threads;
+  for (int t = 1; t < n_threads; ++t) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+
+  std::vector<std::int64_t> stamps;
+  for (const ScanJob& job : jobs) stamps.push_back(job.stamp_ns);
+  std::sort(stamps.begin(), stamps.end());
+  stamps.erase(std::unique(stamps.begin(), stamps.end()), stamps.end());
+  for (std::int64_t s : stamps) result.poses.push_back({s, result.T_W_B(s)});
+
+  const SE3 T_W_S = result.T_S_W.inverse();
+  for (Face f : scene.faces) {
+    f.center = T_W_S * f.center;
+    f.axis_u = T_W_S.linear() * f.axis_u;
+    f.axis_v = T_W_S.linear() * f.axis_v;
+    result.faces.push_back(f);
+    ScenePlane p;
+    p.id = f.id;
+    p.normal = f.normal();
+    p.offset = p.normal.dot(f.center);
+    result.planes.push_back(p);
+  }
+  result.ok = true;
+  return result;
+}
+
+SE3 perturbExtrinsic(const SE3& T_true, double rotation_deg, double translation_m,
+                     std::uint64_t seed) {
+  Rng rng(mixSeed(seed, 0x1e7707));
+  auto unit = [&rng]() {
+    Vec3 v;
+    do {
+      v = Vec3(rng.normal(), rng.normal(), rng.normal());
+    } while (v.norm() < 1e-6);
+    return v.normalized();
+  };
+  const Vec3 u = unit(), w = unit();
+  return makeSE3(expSO3(rotation_deg * kDeg * u) * T_true.linear(),
+                 T_true.translation() + translation_m * w);
+}
+
+}  // namespace rigcal::sim
