@@ -265,7 +265,7 @@ json pipelineJson(bool quick) {
        "(first stage row); the ICP-based baseline starts from that same capture and the same initial "
        "extrinsics, so its time excludes the read. speedup_vs_icp_calibration compares the baseline's CPU "
        "time with rigcal's CPU time minus the read (scaled from its wall share).",
-       "ICP-based calibration (issue 9): per round, every non-base keyframe scan registered with PCL GICP to "
+       "ICP-based calibration: per round, every non-base keyframe scan registered with PCL GICP to "
        "the map of all base scans (extrinsic = mean over keyframes), then every base scan but the first "
        "registered to the map of all other keyframes' scans of all lidars; until no extrinsic or pose moves "
        "more than " + cell(s.icp.convergence_deg).dump() + " deg / " + cell(1e3 * s.icp.convergence_m).dump() +

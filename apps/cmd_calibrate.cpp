@@ -2,7 +2,9 @@
 // lib/pipeline's calibrate, prints progress and every file written, maps errors to exit codes.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -12,6 +14,8 @@
 #include "commands.h"
 #include "rigcal/io/config.h"
 #include "rigcal/core/error.h"
+#include "rigcal/io/load_capture.h"
+#include "rigcal/io/output_folder.h"
 #include "rigcal/io/results_io.h"
 #include "rigcal/pipeline/calibrate.h"
 #include "rigcal/pipeline/regress.h"
@@ -27,6 +31,7 @@ struct CalibrateOptions {
   std::string out;
   int threads = 0;
   bool quiet = false;
+  bool force = false;          ///< replace OUT even when it is not a rigcal output folder
   std::string log_level = "info";
   std::string baseline;       ///< results.yaml (or folder) to regress OUT against; empty: none
   std::string regress_json;   ///< write the regression JSON here; empty: none
@@ -51,23 +56,30 @@ int runCalibrateOnce(const CalibrateOptions& o) {
     const std::string baseline_path = o.baseline.empty() ? "" : resultsPath(o.baseline);
     const std::string why = o.regress.validate();
     if (!why.empty()) throw Error(ErrorKind::kUsage, "rigcal calibrate: " + why);
-    CalibrationResult baseline;
-    if (!baseline_path.empty()) baseline = io::readResults(baseline_path);
     Config config = loadConfig(o.config);
     if (!o.data.empty()) config.data_dir = o.data;
+    // OUT is decided before any data is read (never replaces what rigcal did not write).
+    io::checkOutputFolder(o.out, {config.data_dir, config.source_path, baseline_path}, o.force);
+    CalibrationResult baseline;
+    if (!baseline_path.empty()) baseline = io::readResults(baseline_path);
     if (!baseline_path.empty() && baseline.base_lidar != config.base_lidar)
       throw Error(ErrorKind::kData, baseline_path,
                   "base_lidar is '" + baseline.base_lidar + "' but the config's base_lidar is '" + config.base_lidar +
                       "': the extrinsics would be in different frames");
-    CalibrateSettings settings;
+    CalibrateSettings settings = io::calibrateSettings(config);
     installInterruptHandler();
     settings.cancelled = [] { return interruptRequested(); };
-    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    settings.num_threads = o.threads > 0 ? o.threads : (config.threads > 0 ? config.threads : hw);
+    if (o.threads > 0) settings.num_threads = o.threads;
     spdlog::info("rigcal calibrate: resolved config\n{}", dumpConfig(config));
-    CalibrationRun run = calibrate(config, settings, [](const std::string& m) { spdlog::info("  {}", m); });
+    const LogFn log = [](const std::string& m) { spdlog::info("  {}", m); };
+    const auto t_read = std::chrono::steady_clock::now();
+    Capture capture = io::loadCapture(config, log, settings.cancelled);
+    const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_read).count();
+    CalibrationRun run = calibrate(std::move(capture), settings, log);
+    run.result.runtime.insert(run.result.runtime.begin(), {"read", read_s});
+    io::echoConfig(config, &run.result);
     spdlog::info("writing {}", o.out);
-    const auto files = writeOutputs(run, o.out, settings.cancelled);
+    const auto files = io::writeOutputFolder(run.result, run.before, run.after, o.out, settings.cancelled);
     const CalibrationResult& r = run.result;
     spdlog::info("\nresult: {} ({} iterations, {:.1f} s)", toString(r.status), r.iterations,
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -99,6 +111,38 @@ int runCalibrateOnce(const CalibrateOptions& o) {
   }
 }
 
+// `rigcal report OUT`: OUT/report.txt and report.html again from OUT/results.yaml and the capture
+// (the config recorded in the results, or config_path when given).
+std::vector<std::string> rebuildReport(const std::string& out_dir, const std::string& config_path) {
+  const std::string results = (std::filesystem::path(out_dir) / "results.yaml").string();
+  if (!std::filesystem::exists(results))
+    throw Error(ErrorKind::kUsage, results, "not found: is this the OUT folder of a calibrate run?");
+  const CalibrationResult result = io::readResults(results);
+  std::string path = config_path;
+  if (path.empty()) {
+    const auto it = result.config_echo.find("config");
+    if (it == result.config_echo.end() || it->second.empty())
+      throw Error(ErrorKind::kUsage, results, "no config recorded; pass --config");
+    path = it->second;
+  }
+  const Config config = loadConfig(path);
+  CalibrateSettings settings = io::calibrateSettings(config);
+  settings.num_threads = 1;
+  const KeyframedCapture capture = keyframeCapture(io::loadCapture(config), settings);
+  if (capture.keyframe_stamps_ns != result.keyframe_stamps_ns)
+    throw Error(ErrorKind::kData, path, "the capture's keyframes differ from those in " + results);
+  std::vector<SE3> initial_T_B_L, final_T_B_L;
+  for (const auto& l : capture.lidars) {
+    const auto it = std::find_if(result.lidars.begin(), result.lidars.end(),
+                                 [&](const LidarResult& r) { return r.name == l.name; });
+    if (it == result.lidars.end()) throw Error(ErrorKind::kData, results, "lidars." + l.name + ": missing");
+    initial_T_B_L.push_back(it->T_base_lidar_initial);
+    final_T_B_L.push_back(it->T_base_lidar);
+  }
+  return io::rewriteReport(result, mergeClouds(capture, capture.T_W_B, initial_T_B_L),
+                           mergeClouds(capture, result.T_W_B, final_T_B_L), out_dir);
+}
+
 // Any failure after Ctrl-C counts as the interrupt (exit 130): e.g. a write cut short by it.
 int runCalibrate(const CalibrateOptions& o) {
   try {
@@ -122,7 +166,8 @@ Command registerCalibrate(CLI::App& parent) {
       "Calibrate every lidar's extrinsic from a sweep: ingest, initial trajectory, voxel association,\n"
       "staged joint bundle adjustment, covariance and observability; writes OUT/results.yaml|json,\n"
       "poses.txt, report.html|txt, merged_before|after.pcd and URDF / ROS 2 launch / Autoware files.\n"
-      "OUT is replaced only when the run succeeds (written to a temporary folder, then renamed).\n\n"
+      "OUT is replaced only when the run succeeds (written to a temporary folder, then renamed), and only\n"
+      "when it is absent, empty or an earlier rigcal output (else exit 1 before any work; --force).\n\n"
       "With --baseline A/results.yaml (nightly regression) OUT/results.yaml is then compared with A\n"
       "as `rigcal regress --baseline A --candidate OUT` does, and its table printed.\n\n"
       "Exit codes: 0 ok (and, with --baseline, no lidar moved), 1 usage or config error,\n"
@@ -140,6 +185,8 @@ Command registerCalibrate(CLI::App& parent) {
   app->add_option("--threads", o->threads, "worker threads (0: config `threads`, else all cores)")
       ->check(CLI::NonNegativeNumber);
   app->add_flag("--quiet", o->quiet, "print only warnings and errors");
+  app->add_flag("--force", o->force,
+                "replace OUT even when it exists and is not a rigcal output folder (its files are deleted)");
   app->add_option("--baseline", o->baseline,
                   "results.yaml (or its folder) to compare OUT with: has a lidar moved? (docs/reliability.md)");
   addRegressOptions(app, &o->regress);

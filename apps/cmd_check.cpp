@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "rigcal/io/config.h"
+#include "rigcal/io/load_capture.h"
 #include "rigcal/core/error.h"
 #include "rigcal/pipeline/check.h"
 
@@ -32,9 +33,10 @@ int runCheck(const CheckOptions& o) {
     if (!o.data.empty()) config.data_dir = o.data;
     CheckSettings settings;
     settings.min_rotation_deg = o.min_rotation_deg;
-    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    settings.num_threads = o.threads > 0 ? o.threads : (config.threads > 0 ? config.threads : hw);
-    const CheckReport r = checkCapture(config, settings, [](const std::string& m) { spdlog::info("  {}", m); });
+    settings.calibrate = io::calibrateSettings(config);
+    if (o.threads > 0) settings.calibrate.num_threads = o.threads;
+    const LogFn log = [](const std::string& m) { spdlog::info("  {}", m); };
+    const CheckReport r = checkCapture(io::loadCapture(config, log), settings, log);
     // The verdict is the command's output: printed even with --quiet.
     spdlog::warn("\n{}", formatCheckReport(r));
     return r.sufficient ? kOk : kUntrustworthy;

@@ -65,7 +65,7 @@ int run(SimulateOptions& o) {
   const auto t_start = Clock::now();
   sim::SimulationSettings& s = o.settings;
   if (fs::is_regular_file(o.rig)) {
-    io::RigFileResult rig = io::loadRigFile(o.rig);
+    sim::RigFileResult rig = sim::loadRigFile(o.rig);
     if (!rig.ok) {
       std::cerr << "rigcal simulate: " << rig.error << "\n";
       return kUsage;
@@ -171,7 +171,7 @@ int run(SimulateOptions& o) {
   info.seed = s.seed;
   info.command = o.command;
   const fs::path gt = out / "ground_truth.yaml", config = out / "config.yaml";
-  if (!io::writeGroundTruth(gt.string(), result, info, &error)) {
+  if (!sim::writeGroundTruth(gt.string(), result, info, &error)) {
     std::cerr << "rigcal simulate: " << error << "\n";
     return kData;
   }
@@ -184,7 +184,7 @@ int run(SimulateOptions& o) {
                                         sim::mixSeed(s.seed, 0xc0ffee, k));
     initial[l.name] = guess;
   }
-  if (!io::writeCalibrationConfig(config.string(), "sweep/", result, initial, &error)) {
+  if (!sim::writeCalibrationConfig(config.string(), "sweep/", result, initial, &error)) {
     std::cerr << "rigcal simulate: " << error << "\n";
     return kData;
   }

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Peak memory of `rigcal calibrate` on a large capture (issue 8: 100 keyframes x 4 lidars x ~150k
+# Peak memory of `rigcal calibrate` on a large capture (the target: 100 keyframes x 4 lidars x ~150k
 # points per scan must run within 4 GB). docs/reliability.md "Memory".
 #
 #   scripts/memory_capture.sh [--rigcal build/bin/rigcal] [--dir /tmp/rigcal_memory] [--stops 100] [--threads 2]

@@ -42,3 +42,25 @@ option(RIGCAL_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only; scrip
 if(RIGCAL_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The library as others use it (docs/architecture.md): the layering script, a find_package consumer
+# against a `cmake --install` prefix in the build tree, the Debian package, the Python module.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layering.includes_follow_declared_dependencies
+         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check-layering.py ${PROJECT_SOURCE_DIR})
+add_test(NAME package.find_package_consumer_calibrates
+         COMMAND ${CMAKE_COMMAND} -D BUILD_DIR=${PROJECT_BINARY_DIR} -D SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+                 -D WORK_DIR=${PROJECT_BINARY_DIR}/consumer-test -D GENERATOR=${CMAKE_GENERATOR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+add_test(NAME package.deb_lists_binary_headers_and_config
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/check_deb.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(layering.includes_follow_declared_dependencies package.find_package_consumer_calibrates
+                     package.deb_lists_binary_headers_and_config PROPERTIES LABELS integration)
+# Both install the build tree: one at a time.
+set_tests_properties(package.find_package_consumer_calibrates package.deb_lists_binary_headers_and_config
+                     PROPERTIES RESOURCE_LOCK install_tree TIMEOUT 900)
+if(RIGCAL_BUILD_PYTHON)
+  add_test(NAME python.module_matches_cli COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/python/test_module.py)
+  set_tests_properties(python.module_matches_cli PROPERTIES LABELS integration ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;RIGCAL_BINARY=$<TARGET_FILE:rigcal>;RIGCAL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

@@ -7,6 +7,7 @@
 
 #include "rigcal/core/voxel/association.h"
 #include "rigcal/io/config.h"
+#include "rigcal/io/load_capture.h"
 #include "rigcal/core/error.h"
 #include "rigcal/sim/rig_yaml.h"
 #include "rigcal/bench/solver.h"
@@ -19,15 +20,15 @@ BenchScene makeSampleScene(const SampleSceneSettings& settings, SampleSceneInfo*
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const Config config = loadConfig(settings.config_path);
-  const Capture cap = readCapture(config, settings.num_threads);
+  const KeyframedCapture cap = keyframeCapture(io::loadCapture(config), io::calibrateSettings(config));
   const auto t_read = Clock::now();
   const int M = static_cast<int>(cap.keyframe_stamps_ns.size());
   const int K = static_cast<int>(cap.lidars.size());
 
   BenchScene scene;
   scene.start.T_W_B = cap.T_W_B;
-  scene.start.T_B_L = initialExtrinsics(config, cap, InitialGuessSettings{});
-  const std::map<std::string, SE3> truth = io::readGroundTruthExtrinsics(settings.ground_truth_path);
+  scene.start.T_B_L = initialExtrinsics(cap, InitialGuessSettings{});
+  const std::map<std::string, SE3> truth = sim::readGroundTruthExtrinsics(settings.ground_truth_path);
   scene.truth.T_W_B = cap.T_W_B;  // not scored
   for (const auto& l : cap.lidars) {
     const auto it = truth.find(l.name);
@@ -42,11 +43,11 @@ BenchScene makeSampleScene(const SampleSceneSettings& settings, SampleSceneInfo*
   vs.noise_models.clear();
   std::vector<double> sigma(K, 0.02);
   for (int k = 0; k < K; ++k) {
-    const LidarSettings* ls = config.lidar(cap.lidars[k].name);
+    const std::optional<LidarNoiseSettings>& given = cap.lidars[k].noise;
     PointNoiseModel model;
-    if (ls && ls->noise) {
-      model = PointNoiseModel{ls->noise->range_sigma_m, ls->noise->angle_sigma_deg * M_PI / 180.0};
-      sigma[k] = ls->noise->range_sigma_m;
+    if (given) {
+      model = PointNoiseModel{given->range_sigma_m, given->angle_sigma_deg * M_PI / 180.0};
+      sigma[k] = given->range_sigma_m;
     }
     vs.noise_models.push_back(model);
   }

@@ -18,6 +18,8 @@
 #include "rigcal/core/registration/umeyama.h"
 #include "rigcal/core/voxel/association.h"
 #include "rigcal/io/config.h"
+#include "rigcal/io/load_capture.h"
+#include "rigcal/io/output_folder.h"
 #include "rigcal/core/error.h"
 #include "rigcal/search/nearest_neighbors.h"
 #include "rigcal/sim/rig_yaml.h"
@@ -425,7 +427,7 @@ RegistrationSuiteResult runRegistrationSuite(const RegistrationSuiteSettings& se
   return out;
 }
 
-IcpCalibrationResult icpCalibration(const Capture& capture, const std::vector<SE3>& T_B_L_init,
+IcpCalibrationResult icpCalibration(const KeyframedCapture& capture, const std::vector<SE3>& T_B_L_init,
                                     const IcpCalibrationSettings& settings) {
   const Stopwatch total;
   IcpCalibrationResult out;
@@ -523,7 +525,7 @@ PipelineSuiteResult runPipelineSuite(const PipelineSuiteSettings& settings) {
   if (settings.sample_dir.empty()) throw Error(ErrorKind::kUsage, "no sample_data folder found (set RIGCAL_SAMPLE_DATA)");
   const fs::path sample(settings.sample_dir);
   Config config = loadConfig((sample / "config.yaml").string());
-  const std::map<std::string, SE3> truth = io::readGroundTruthExtrinsics((sample / "ground_truth.yaml").string());
+  const std::map<std::string, SE3> truth = sim::readGroundTruthExtrinsics((sample / "ground_truth.yaml").string());
 
   // Fewer keyframes: a temporary sweep of links to every n-th stop's files.
   fs::path tmp;
@@ -547,15 +549,15 @@ PipelineSuiteResult runPipelineSuite(const PipelineSuiteSettings& settings) {
     config.data_dir = (tmp / "sweep").string();
   }
 
-  CalibrateSettings cs;
+  CalibrateSettings cs = io::calibrateSettings(config);
   cs.num_threads = std::max(1, settings.num_threads);
   CalibrationRun run;
-  out.rigcal = timed([&] { run = calibrate(config, cs); });
+  out.rigcal = timed([&] { run = calibrate(io::loadCapture(config), cs); });
   const CalibrationResult& r = run.result;
   for (const StageTiming& st : r.runtime) out.stages.push_back({st.name, st.seconds});
   for (const StageHistory& h : r.history) out.ba_stages.push_back({h.name, h.seconds});
   const fs::path out_dir = fs::temp_directory_path() / ("rigcal-bench-out-" + std::to_string(::getpid()));
-  out.outputs = timed([&] { writeOutputs(run, out_dir.string()); });
+  out.outputs = timed([&] { io::writeOutputFolder(run.result, run.before, run.after, out_dir.string()); });
   out.stages.push_back({"report and output files", out.outputs.wall_s});
   std::error_code ec;
   fs::remove_all(out_dir, ec);

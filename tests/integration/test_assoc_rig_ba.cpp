@@ -1,4 +1,4 @@
-// End to end: voxel association + rig BA with re-association between rounds (issue 5). From
+// End to end: voxel association + rig BA with re-association between rounds. From
 // extrinsics 5 deg / 0.2 m off and poses 2 deg / 0.1 m off, car-roof-4 in the room: the staged,
 // coarse-to-fine optimisation must recover every extrinsic within 0.05 deg / 5 mm.
 #include <gtest/gtest.h>

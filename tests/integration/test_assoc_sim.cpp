@@ -1,4 +1,4 @@
-// Voxel association scored with the simulator's plane_id labels (issue 5, "What it must show"):
+// Voxel association scored with the simulator's plane_id labels:
 // on room and outdoor sweeps of car-roof-4 and mid100-avia,
 //  - at the true state (final-round settings): purity >= 99 %, recall >= 80 % on faces > 1 m^2;
 //  - at a state 2 deg / 0.1 m off (every pose but the first and every extrinsic but the base,

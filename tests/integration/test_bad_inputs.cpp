@@ -1,4 +1,4 @@
-// Bad inputs through the binary (issue 8, docs/reliability.md "Bad inputs", docs/errors.md): a table
+// Bad inputs through the binary (docs/reliability.md "Bad inputs", docs/errors.md): a table
 // of broken captures and configs made in the test from a small simulated capture and from the real
 // files of ../shared/data. Every row runs `rigcal calibrate` (or `check`) and asserts the documented
 // exit code, an error message naming the offending file or key, a wall time under 10 s, no crash

@@ -1,4 +1,4 @@
-// rigcal calibrate on a capture the base lidar alone cannot hold together (issue 10): the
+// rigcal calibrate on a capture the base lidar alone cannot hold together: the
 // mid100-avia rig without the AVIA, mid_left (a 38.4 deg MID-40) as base, stop-and-go with one 45 deg
 // gap between two consecutive stops. The base's own features never span the gap, so the pose stage
 // may move only the keyframes before it; the joint stage ties the rest through mid_center and
@@ -113,7 +113,7 @@ const std::string kTurntable = "simulate --rig mid100-avia --scene outdoor --mod
                                "--base-lidar mid_left --wobble-deg 2 --stop-scan-s 0.3 --seed 11 "
                                "--init-error-deg 3 --init-error-m 0.1";
 
-// Issue 10's gap capture: status ok and the sample bounds. Measured 2026-12-13: mid_center
+// The gap capture: status ok and the sample bounds. Measured 2026-12-13: mid_center
 // 0.0007 deg / 0.37 mm, NEES 7.07; mid_right 0.0030 deg / 0.52 mm, NEES 16.72 (the 99 % bound is
 // 16.81: the reported covariance is the covering of the Laplace, eq. 52 and empirical sandwich
 // forms, docs/algorithms.md "Reported covariance"; with the Laplace form alone 17.07). Before stage
@@ -140,7 +140,7 @@ TEST(CalibrateGap, MeetsTheBoundWithPosesFromTheTurntable) {
   EXPECT_EQ(r.base_lidar, "mid_left");
   ASSERT_EQ(r.lidars.size(), 3u);
   ASSERT_EQ(r.keyframe_stamps_ns.size(), static_cast<std::size_t>(kTurntableStops));
-  const auto truth = io::readGroundTruthExtrinsics(sim + "/ground_truth.yaml");
+  const auto truth = sim::readGroundTruthExtrinsics(sim + "/ground_truth.yaml");
   for (const auto& l : r.lidars) {
     if (l.name == r.base_lidar) continue;
     EXPECT_GT(rotationDistance(l.T_base_lidar_initial, truth.at(l.name)) * 180 / M_PI, 2.9) << l.name;

@@ -59,7 +59,7 @@ TEST_F(CalibrateSample, ExitsZeroWithStatusOk) {
 TEST_F(CalibrateSample, ExtrinsicsWithinBoundsOfGroundTruthAndCovariance) {
   ASSERT_EQ(rc_, 0) << slurp(out_ + ".log");
   const CalibrationResult r = io::readResults(out_ + "/results.yaml");
-  const auto truth = io::readGroundTruthExtrinsics(kSample + "/ground_truth.yaml");
+  const auto truth = sim::readGroundTruthExtrinsics(kSample + "/ground_truth.yaml");
   ASSERT_EQ(r.lidars.size(), truth.size());
   for (const auto& l : r.lidars) {
     if (l.name == r.base_lidar) continue;

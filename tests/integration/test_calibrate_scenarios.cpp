@@ -35,7 +35,7 @@ TEST(CalibrateScenario, BasinFromTenDegreesThirtyCentimetres) {
   ASSERT_EQ(run("calibrate --config " + sim + "/config.yaml --out " + out, out + ".log"), 0)
       << slurp(out + ".log");
   const CalibrationResult r = io::readResults(out + "/results.yaml");
-  const auto truth = io::readGroundTruthExtrinsics(sim + "/ground_truth.yaml");
+  const auto truth = sim::readGroundTruthExtrinsics(sim + "/ground_truth.yaml");
   for (const auto& l : r.lidars) {
     if (l.name == r.base_lidar) continue;
     EXPECT_GT(rotationDistance(l.T_base_lidar_initial, truth.at(l.name)) * 180 / M_PI, 9.9) << l.name;

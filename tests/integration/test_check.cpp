@@ -1,4 +1,4 @@
-// rigcal check through the binary (issue 7 item 6): exit 0 on sample_data; exit 3 naming the
+// rigcal check through the binary: exit 0 on sample_data; exit 3 naming the
 // rotation on a 40 deg sweep; exit 3 naming the unobservable extrinsic on a `field` capture
 // (ground only).
 // Measured: sample 0 (1-sigma <= 0.004 deg / 0.5 mm); 40 deg sweep 3 ("rotation covered only 27 deg

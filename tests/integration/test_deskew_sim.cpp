@@ -1,4 +1,4 @@
-// Deskew on a noisy continuous simulated sweep (issue 7 "What it must show"): the turntable turns
+// Deskew on a noisy continuous simulated sweep: the turntable turns
 // while every lidar scans, so each point sits in the lidar frame of its own firing time. Deskewed
 // with the sweep's base trajectory and the true extrinsic, every scan's points lie on their scene
 // planes within 1.5x the point noise; without deskew the error is several times larger.

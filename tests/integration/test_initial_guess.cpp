@@ -1,4 +1,4 @@
-// Hand-eye A X = X B (issue 7 item 5): the closed form on exact synthetic motions, its robust
+// Hand-eye A X = X B: the closed form on exact synthetic motions, its robust
 // refinement with outliers, and the degenerate single-axis case. The whole automatic initial
 // guess on simulated sweeps is tests/slow/test_initial_guess_sim.cpp.
 #include <gtest/gtest.h>

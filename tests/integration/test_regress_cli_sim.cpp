@@ -1,5 +1,5 @@
 // ctest-labels: slow
-// `rigcal regress` on real calibrations of simulated captures (issue 8 "What it must show"): the
+// `rigcal regress` on real calibrations of simulated captures: the
 // committed car-roof-4 sample calibrated twice (same data, same threads) is within (exit 0); the
 // same capture simulated with the left mount turned 0.3 deg, or the right mount shifted 1 cm,
 // calibrated and compared against the sample's calibration exits 4 naming that lidar only.

@@ -1,5 +1,5 @@
 // ctest-labels: slow
-// Static real data (issue 7 "What it must show"): the three opencalib-3lidar scenes (Pandar64 top,
+// Static real data: the three opencalib-3lidar scenes (Pandar64 top,
 // two Pandar QT64 left/right tilted ~45 deg), one synchronised frame per lidar, starting from each
 // scene's initial_extrinsic.txt (roll = pitch = 0: tens of degrees off). For each scene: the
 // automatic initial guess (static rotation search + ICP) for left and right lies within
@@ -19,6 +19,7 @@
 
 #include "rigcal/core/covariance.h"
 #include "rigcal/io/config.h"
+#include "rigcal/io/load_capture.h"
 #include "rigcal/io/results_io.h"
 #include "rigcal/pipeline/capture.h"
 #include "rigcal/pipeline/initial_guess.h"
@@ -94,9 +95,9 @@ SceneResult runScene(const std::string& scene, const fs::path& work) {
   std::ofstream(work / "config.yaml") << cfg.str();
 
   const Config config = loadConfig((work / "config.yaml").string());
-  const Capture cap = readCapture(config, 2);
+  const KeyframedCapture cap = keyframeCapture(io::loadCapture(config), io::calibrateSettings(config));
   std::vector<LidarInitialGuess> details;
-  const std::vector<SE3> X = initialExtrinsics(config, cap, InitialGuessSettings{}, {}, &details);
+  const std::vector<SE3> X = initialExtrinsics(cap, InitialGuessSettings{}, {}, &details);
   for (std::size_t k = 1; k < cap.lidars.size(); ++k) r.initial_guess[cap.lidars[k].name] = X[k];
   const std::string out = (work / "out").string();
   r.exit_code = run("calibrate --config " + (work / "config.yaml").string() + " --out " + out, out + ".log");

@@ -1,5 +1,5 @@
 // ctest-labels: slow
-// How close rigcal's accuracy comes to the Cramer-Rao bound on the sample rig (issue 9, item 4).
+// How close rigcal's accuracy comes to the Cramer-Rao bound on the sample rig.
 //
 // The sample sweep's geometry (car-roof-4 in the room, 24 stop-and-go stops, 2 deg wobble, seed
 // 2024: sample_data/README.md) simulated noise-free; every trial adds fresh isotropic Gaussian

@@ -1,5 +1,5 @@
 // ctest-labels: slow
-// Automatic initial extrinsics (issue 7 item 5, issue 10) on simulated stop-and-go turntable
+// Automatic initial extrinsics on simulated stop-and-go turntable
 // sweeps with NO initial extrinsics (`rigcal simulate --init-auto`). Before the BA every
 // extrinsic must be within 2 deg / 0.1 m of ground_truth.yaml (the BA's basin), and
 // `rigcal calibrate` from there must meet the sample bounds (0.05 deg / 5 mm).
@@ -14,6 +14,7 @@
 #include <random>
 
 #include "rigcal/io/config.h"
+#include "rigcal/io/load_capture.h"
 #include "rigcal/io/results_io.h"
 #include "rigcal/sim/rig_yaml.h"
 #include "rigcal/pipeline/capture.h"
@@ -55,13 +56,13 @@ void autoInitialGuessThenCalibrate(const std::string& rig, const std::string& sc
   if (encoder_poses) writeEncoderPoses(sim);
   const Config config = loadConfig(sim + "/config.yaml");
   const LogFn log = [](const std::string& m) { std::cout << "  log: " << m << "\n"; };
-  const Capture cap = readCapture(config, 2, log);
+  const KeyframedCapture cap = keyframeCapture(io::loadCapture(config, log), io::calibrateSettings(config), log);
   std::vector<LidarInitialGuess> details;
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<SE3> X = initialExtrinsics(config, cap, InitialGuessSettings{}, log, &details);
+  const std::vector<SE3> X = initialExtrinsics(cap, InitialGuessSettings{}, log, &details);
   std::cout << rig << ": initial guess " << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
             << " s, trajectory from " << cap.trajectory_source << "\n";
-  const auto truth = io::readGroundTruthExtrinsics(sim + "/ground_truth.yaml");
+  const auto truth = sim::readGroundTruthExtrinsics(sim + "/ground_truth.yaml");
   ASSERT_EQ(details.size(), cap.lidars.size() - 1);
   // The initial base trajectory against the true poses, both relative to the first keyframe: the
   // worst keyframe.
@@ -121,7 +122,7 @@ TEST(InitialGuessSim, Mid100AviaAutoWithEncoderPosesWithinBasin) {
   autoInitialGuessThenCalibrate("mid100-avia", "room", "", true, false);
 }
 
-// KNOWN FAILING, disabled (issue 7): without encoder poses. The MID-40 base's own trajectory is
+// KNOWN FAILING, disabled: without encoder poses. The MID-40 base's own trajectory is
 // wrong (worst keyframe 139 deg / 16 m off), and so is every other lidar's own odometry, the
 // AVIA's included (smallest step inlier shares 0.05-0.26, 129-180 deg off; docs/initial-guess.md
 // "Reference lidar"), so no lidar can stand in for the base. Measured 2026-12-13: 178 / 16 /
@@ -130,7 +131,7 @@ TEST(InitialGuessSim, DISABLED_Mid100AviaAutoWithinBasin) {
   autoInitialGuessThenCalibrate("mid100-avia", "room", "", false, false);
 }
 
-// Issue 10: from that guess the calibration meets the sample bounds with status ok. It did not
+// From that guess the calibration meets the sample bounds with status ok. It did not
 // before stage 1 moved only the poses the MID-40 base pins alone (stages.h basePinnedKeyframes;
 // stage 1 had slid 11 of 23 poses 1-24 m along the walls) and before the poses were marginalised
 // ahead of the unobservability floor (covariance.h). Measured 2026-12-13: mid_left / mid_right /

@@ -69,8 +69,8 @@ TEST_P(InterpMethods, EndStampsReturnTheEndPosesAndCovariances) {
   InterpolationSettings s;
   s.method = GetParam();
   for (int trial = 0; trial < 10; ++trial) {
-    StampedPose a{randomPose(rng), randomCov(rng, 1e-3, 1e-2), 10.0};
-    StampedPose b{a.T * expSE3(randomVec6(rng, 0.3, 0.5)), randomCov(rng, 2e-3, 3e-2), 10.1};
+    StampedPoseWithCovariance a{randomPose(rng), randomCov(rng, 1e-3, 1e-2), 10.0};
+    StampedPoseWithCovariance b{a.T * expSE3(randomVec6(rng, 0.3, 0.5)), randomCov(rng, 2e-3, 3e-2), 10.1};
     const InterpolatedPose at_a = interpolatePose(a, b, a.stamp_s, s);
     const InterpolatedPose at_b = interpolatePose(a, b, b.stamp_s, s);
     ASSERT_EQ(at_a.status, Status::kOk);
@@ -87,8 +87,8 @@ TEST_P(InterpMethods, CovarianceAgreesWithMonteCarlo) {
   std::mt19937 rng(4);
   InterpolationSettings s;
   s.method = GetParam();
-  const StampedPose a{randomPose(rng), randomCov(rng, 2e-3, 2e-2), 0.0};
-  const StampedPose b{a.T * expSE3(randomVec6(rng, 0.4, 1.0)), randomCov(rng, 3e-3, 1e-2), 0.1};
+  const StampedPoseWithCovariance a{randomPose(rng), randomCov(rng, 2e-3, 2e-2), 0.0};
+  const StampedPoseWithCovariance b{a.T * expSE3(randomVec6(rng, 0.4, 1.0)), randomCov(rng, 3e-3, 1e-2), 0.1};
   const int runs = 4000;
   for (double stamp : {0.025, 0.05, 0.08}) {
     const InterpolatedPose nominal = interpolatePose(a, b, stamp, s);
@@ -117,8 +117,8 @@ TEST(Interp, GeodesicReturnsTheTruePoseOnAConstantVelocityScrew) {
   for (int trial = 0; trial < 20; ++trial) {
     const SE3 T0 = randomPose(rng);
     const Vec6 xi = randomVec6(rng, 0.8, 2.0);  // twist per second
-    const StampedPose a{T0, Mat6::Identity() * 1e-4, 1.0};
-    const StampedPose b{T0 * expSE3(xi * 0.5), Mat6::Identity() * 1e-4, 1.5};
+    const StampedPoseWithCovariance a{T0, Mat6::Identity() * 1e-4, 1.0};
+    const StampedPoseWithCovariance b{T0 * expSE3(xi * 0.5), Mat6::Identity() * 1e-4, 1.5};
     for (double stamp : {1.0, 1.1, 1.25, 1.37, 1.5}) {
       const SE3 truth = T0 * expSE3(xi * (stamp - 1.0));
       const InterpolatedPose got = interpolatePose(a, b, stamp);
@@ -153,8 +153,8 @@ TEST(Interp, So4ChordalDeviationFromTheScrewIsSmallAndVanishesAtTheMidpointRotat
 }
 
 TEST(Interp, InvalidStampsAreReported) {
-  const StampedPose a{SE3::Identity(), Mat6::Identity(), 1.0};
-  const StampedPose b{SE3::Identity(), Mat6::Identity(), 2.0};
+  const StampedPoseWithCovariance a{SE3::Identity(), Mat6::Identity(), 1.0};
+  const StampedPoseWithCovariance b{SE3::Identity(), Mat6::Identity(), 2.0};
   EXPECT_EQ(interpolatePose(a, b, 2.5).status, Status::kInvalidInput);
   EXPECT_EQ(interpolatePose(b, a, 1.5).status, Status::kInvalidInput);
   InterpolationSettings s;

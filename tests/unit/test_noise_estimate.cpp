@@ -1,4 +1,4 @@
-// Noise level per lidar (issue 4 item 7): the chi-square estimate from the residuals at the
+// Noise level per lidar: the chi-square estimate from the residuals at the
 // solution recovers the simulated per-lidar sigma; given levels are passed through.
 #include <gtest/gtest.h>
 

@@ -76,7 +76,7 @@ PngInfo pngInfo(const std::vector<std::uint8_t>& b) {
 
 struct Written {
   CalibrationResult result;
-  io::MergedClouds before, after;
+  MergedClouds before, after;
   fs::path dir;
   std::string text, html;
 };
@@ -165,7 +165,7 @@ TEST(Report, BothReportsShowTheNumbersSummaryFirst) {
 }
 
 TEST(Report, ZoomFindsTheMisalignedSharedPlanes) {
-  io::MergedClouds before, after;
+  MergedClouds before, after;
   test::syntheticClouds(&before, &after);
   const std::vector<io::SharedPlane> planes = io::thickestSharedPlanes(before, after);
   ASSERT_FALSE(planes.empty());
@@ -204,13 +204,13 @@ TEST(Report, InverseCovarianceIsTheFirstOrderOne) {
 TEST(Report, EmptyCloudsStillGiveAReport) {
   const CalibrationResult r = test::syntheticResult();
   const fs::path dir = test::freshDir("report_empty");
-  io::MergedClouds none;
+  MergedClouds none;
   io::writeReport(r, none, none, dir.string());
   const std::string html = test::readFile(dir / "report.html");
   EXPECT_NE(html.find("No merged point clouds were given"), std::string::npos);
   EXPECT_EQ(html.find("id=\"map_top_after\""), std::string::npos);
   EXPECT_NE(html.find("id=\"thickness_histogram\""), std::string::npos);
-  io::MergedClouds bad;
+  MergedClouds bad;
   bad.points_W.resize(3, 2);
   bad.lidar = {0, 5};
   bad.lidar_names = {"top"};
@@ -218,7 +218,7 @@ TEST(Report, EmptyCloudsStillGiveAReport) {
 }
 
 TEST(MergedCloud, PcdHasThePointsIntensityAndLidarIndex) {
-  io::MergedClouds before, after;
+  MergedClouds before, after;
   test::syntheticClouds(&before, &after, 400);
   const fs::path dir = test::freshDir("merged_pcd");
   const fs::path path = dir / "merged_after.pcd";
@@ -239,14 +239,14 @@ TEST(MergedCloud, PcdHasThePointsIntensityAndLidarIndex) {
     ASSERT_EQ(k, after.lidar[i]) << i;
   }
   EXPECT_NE(bytes.find("# lidars: top yes rear left"), std::string::npos);
-  io::MergedClouds bad = after;
+  MergedClouds bad = after;
   bad.lidar.pop_back();
   EXPECT_THROW(io::writeMergedPcd((dir / "bad.pcd").string(), bad), Error);
 }
 
 TEST(Outputs, WriteOutputsWritesEveryFileOfOut) {
   const CalibrationResult r = test::syntheticResult();
-  io::MergedClouds before, after;
+  MergedClouds before, after;
   test::syntheticClouds(&before, &after, 600);
   const fs::path dir = test::freshDir("outputs_all");
   const std::vector<std::string> written = io::writeOutputs(r, before, after, dir.string());

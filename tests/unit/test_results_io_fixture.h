@@ -105,12 +105,12 @@ inline SE3 misalignment(int k) {
   return k == 0 ? SE3::Identity() : expSE3(Vec6(0.0, 0.0, 0.01 * k, 0.0, 0.0, 0.03 * k));
 }
 
-inline void syntheticClouds(io::MergedClouds* before, io::MergedClouds* after, int points_per_lidar = 12000) {
+inline void syntheticClouds(MergedClouds* before, MergedClouds* after, int points_per_lidar = 12000) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
   std::normal_distribution<float> noise(0.0f, 0.002f);
-  for (io::MergedClouds* c : {before, after}) {
-    *c = io::MergedClouds();
+  for (MergedClouds* c : {before, after}) {
+    *c = MergedClouds();
     c->lidar_names = {"top", "yes", "rear left"};
   }
   for (int k = 0; k < 3; ++k) {

@@ -51,7 +51,7 @@ void expectSameRig(const sim::Rig& a, const sim::Rig& b) {
 
 TEST(SimRigYaml, ShippedRigsMatchTheBuiltins) {
   for (const std::string name : {"car-roof-4", "mid100-avia"}) {
-    const io::RigFileResult r = io::loadRigFile(std::string(RIGCAL_SOURCE_DIR) + "/configs/rigs/" + name + ".yaml");
+    const sim::RigFileResult r = sim::loadRigFile(std::string(RIGCAL_SOURCE_DIR) + "/configs/rigs/" + name + ".yaml");
     ASSERT_TRUE(r.ok) << r.error;
     EXPECT_EQ(r.rig.validate(), "");
     expectSameRig(r.rig, sim::builtinRig(name));
@@ -61,7 +61,7 @@ TEST(SimRigYaml, ShippedRigsMatchTheBuiltins) {
 TEST(SimRigYaml, UnknownKeyIsAnErrorWithItsLine) {
   const std::string path = testing::TempDir() + "/bad_rig.yaml";
   std::ofstream(path) << "name: x\nbase_lidar: a\nlidars:\n  a:\n    type: spinning\n    chanels: 16\n";
-  const io::RigFileResult r = io::loadRigFile(path);
+  const sim::RigFileResult r = sim::loadRigFile(path);
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.error.find(":6: a.chanels: unknown key"), std::string::npos) << r.error;
   std::remove(path.c_str());
@@ -70,7 +70,7 @@ TEST(SimRigYaml, UnknownKeyIsAnErrorWithItsLine) {
 TEST(SimRigYaml, WrongTypeIsAnError) {
   const std::string path = testing::TempDir() + "/bad_rig2.yaml";
   std::ofstream(path) << "name: x\nbase_lidar: a\nlidars:\n  a:\n    min_range_m: near\n";
-  const io::RigFileResult r = io::loadRigFile(path);
+  const sim::RigFileResult r = sim::loadRigFile(path);
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.error.find("min_range_m: wrong type"), std::string::npos) << r.error;
   std::remove(path.c_str());

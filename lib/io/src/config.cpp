@@ -67,7 +67,16 @@ class MapReader {
     return node_.IsMap() ? constNode()[key] : YAML::Node();
   }
   YAML::Node require(const std::string& key) {
-    if (!has(key)) fail(node_, "required key '" + key + "' is missing");
+    if (!has(key)) {
+      // A misspelt required key is reported as what it is, with the key it should be.
+      if (node_.IsMap())
+        for (const auto& kv : node_) {
+          const std::string k = kv.first.Scalar();
+          if (!known_.count(k) && editDistance(k, key) < 3)
+            fail(kv.first, "unknown key (did you mean '" + key + "'?)", k);
+        }
+      fail(node_, "required key '" + key + "' is missing");
+    }
     return take(key);
   }
 

@@ -1,25 +1,17 @@
 #include "rigcal/pipeline/calibrate.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <sstream>
 
 #include "rigcal/core/cost.h"
 #include "rigcal/core/noise_estimate.h"
 #include "rigcal/core/voxel/association.h"
 #include "rigcal/core/error.h"
-#include "rigcal/io/outputs.h"
 #include "rigcal/pipeline/initial_guess.h"
-#include "rigcal/io/report.h"
-#include "rigcal/io/results_io.h"
 
 namespace rigcal {
-
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -61,9 +53,9 @@ std::string fmt(double v, int precision = 4) {
 
 }  // namespace
 
-io::MergedClouds mergeClouds(const Capture& capture, const std::vector<SE3>& T_W_B,
+MergedClouds mergeClouds(const KeyframedCapture& capture, const std::vector<SE3>& T_W_B,
                              const std::vector<SE3>& T_B_L, std::size_t max_points) {
-  io::MergedClouds m;
+  MergedClouds m;
   std::size_t total = 0;
   for (const auto& l : capture.lidars) {
     m.lidar_names.push_back(l.name);
@@ -88,13 +80,13 @@ io::MergedClouds mergeClouds(const Capture& capture, const std::vector<SE3>& T_W
   return m;
 }
 
-CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings, const LogFn& log) {
+CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, const LogFn& log) {
   const auto t_start = Clock::now();
   CalibrationRun run;
   CalibrationResult& result = run.result;
-  run.capture = readCapture(config, settings.num_threads, log, settings.cancelled);
-  const Capture& cap = run.capture;
-  result.runtime.push_back({"read, keyframes, initial trajectory", since(t_start)});
+  run.capture = keyframeCapture(std::move(capture), settings, log);
+  const KeyframedCapture& cap = run.capture;
+  result.runtime.push_back({"keyframes, initial trajectory", since(t_start)});
   const int M = static_cast<int>(cap.keyframe_stamps_ns.size());
   const int K = static_cast<int>(cap.lidars.size());
   if (log) log("keyframes: " + std::to_string(M) + " (trajectory from " + cap.trajectory_source + ")");
@@ -109,15 +101,15 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   vs.noise_models.clear();
   // Initial extrinsics: the config's, or automatic (`auto`, static captures; initial_guess.h).
   const auto t_initial = Clock::now();
-  initial.T_B_L = initialExtrinsics(config, cap, settings.initial_guess, log);
+  initial.T_B_L = initialExtrinsics(cap, settings.initial_guess, log);
   result.runtime.push_back({"initial extrinsics", since(t_initial)});
   throwIfCancelled(settings.cancelled, "after the initial extrinsics");
   for (int k = 0; k < K; ++k) {
-    const LidarSettings* ls = config.lidar(cap.lidars[k].name);
+    const std::optional<LidarNoiseSettings>& given = cap.lidars[k].noise;
     PointNoiseModel model;
-    if (ls && ls->noise) {
-      model = PointNoiseModel{ls->noise->range_sigma_m, ls->noise->angle_sigma_deg * M_PI / 180.0};
-      sigma[k] = ls->noise->range_sigma_m;
+    if (given) {
+      model = PointNoiseModel{given->range_sigma_m, given->angle_sigma_deg * M_PI / 180.0};
+      sigma[k] = given->range_sigma_m;
       noise_given[k] = true;
     }
     vs.noise_models.push_back(model);
@@ -131,6 +123,7 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   VoxelAssociator associator(vs);
   AssociationResult last;
   double t_assoc = 0.0;
+  int logged_round = -1;
   const AssociateFn associate = [&](const RigState& state, int round) {
     throwIfCancelled(settings.cancelled, "before association round " + std::to_string(round + 1));
     const auto t0 = Clock::now();
@@ -139,8 +132,11 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
     last = associator.associate(in, static_cast<std::size_t>(round));
     if (!last.ok()) throw Error(ErrorKind::kData, "association: " + last.message);
     t_assoc += since(t0);
-    if (log) log("association round " + std::to_string(round + 1) + ": " + std::to_string(last.features.size()) +
-                 " plane features, " + std::to_string(last.stats.points_used) + " points");
+    // Every stage re-associates at its start state; the log names each round once, at its first.
+    if (log && round != logged_round)
+      log("association round " + std::to_string(round + 1) + ": " + std::to_string(last.features.size()) +
+          " plane features, " + std::to_string(last.stats.points_used) + " points");
+    logged_round = round;
     return last.features;
   };
 
@@ -272,97 +268,13 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   run.after = mergeClouds(cap, state.T_W_B, state.T_B_L);
   result.runtime.push_back({"merged maps", since(t_merge)});
   throwIfCancelled(settings.cancelled, "after the merged maps");
-  result.config_echo["config"] = fs::absolute(config.source_path).lexically_normal().string();
-  result.config_echo["data"] = fs::absolute(config.data_dir).lexically_normal().string();
-  result.config_echo["base_lidar"] = config.base_lidar;
+  result.config_echo["base_lidar"] = cap.lidars[0].name;
   result.config_echo["keyframes"] = std::to_string(M);
   result.config_echo["threads"] = std::to_string(settings.num_threads);
   for (int k = 0; k < K; ++k)
     result.config_echo["noise." + cap.lidars[k].name] =
         fmt(sigma[k]) + " m (" + toString(noise.source[k]) + ")";
   return run;
-}
-
-std::vector<std::string> writeOutputs(const CalibrationRun& run, const std::string& out_dir,
-                                      const CancelFn& cancelled) {
-  const fs::path out = fs::absolute(out_dir).lexically_normal();
-  const fs::path parent = out.parent_path();
-  std::error_code ec;
-  fs::create_directories(parent, ec);
-  if (ec) throw Error(ErrorKind::kUsage, parent.string(), "cannot create the output folder's parent: " + ec.message());
-  const std::string tag = std::to_string(::getpid());
-  const fs::path tmp = parent / (out.filename().string() + ".tmp-" + tag);
-  fs::remove_all(tmp, ec);
-  fs::create_directory(tmp, ec);
-  if (ec) throw Error(ErrorKind::kUsage, tmp.string(), "cannot create: " + ec.message());
-  std::vector<std::string> files;
-  try {
-    throwIfCancelled(cancelled, "before writing " + out.string());
-    files = io::writeOutputs(run.result, run.before, run.after, tmp.string());
-    throwIfCancelled(cancelled, "while writing " + out.string() + " (nothing was moved into place)");
-  } catch (...) {
-    fs::remove_all(tmp, ec);
-    throw;
-  }
-  // Swap in: the old OUT (if any) moves aside, the new one takes its name, the old one goes.
-  const fs::path old = parent / (out.filename().string() + ".old-" + tag);
-  const bool had_old = fs::exists(out);
-  if (had_old) fs::rename(out, old);
-  fs::rename(tmp, out, ec);
-  if (ec) {
-    if (had_old) fs::rename(old, out);
-    fs::remove_all(tmp);
-    throw Error(ErrorKind::kUsage, out.string(), "cannot move the results into place: " + ec.message());
-  }
-  if (had_old) fs::remove_all(old, ec);
-  for (auto& f : files) f = (out / fs::path(f).filename()).string();
-  return files;
-}
-
-std::vector<std::string> rebuildReport(const std::string& out_dir, const std::string& config_path,
-                                       const LogFn& log) {
-  const std::string results = (fs::path(out_dir) / "results.yaml").string();
-  if (!fs::exists(results))
-    throw Error(ErrorKind::kUsage, results, "not found: is this the OUT folder of a calibrate run?");
-  CalibrationRun run;
-  run.result = io::readResults(results);
-  std::string path = config_path;
-  if (path.empty()) {
-    const auto it = run.result.config_echo.find("config");
-    if (it == run.result.config_echo.end() || it->second.empty())
-      throw Error(ErrorKind::kUsage, results, "no config recorded; pass --config");
-    path = it->second;
-  }
-  const Config config = loadConfig(path);
-  run.capture = readCapture(config, 1, log);
-  if (run.capture.keyframe_stamps_ns != run.result.keyframe_stamps_ns)
-    throw Error(ErrorKind::kData, path, "the capture's keyframes differ from those in " + results);
-  std::vector<SE3> initial_T_B_L, final_T_B_L;
-  for (const auto& l : run.capture.lidars) {
-    const auto it = std::find_if(run.result.lidars.begin(), run.result.lidars.end(),
-                                 [&](const LidarResult& r) { return r.name == l.name; });
-    if (it == run.result.lidars.end()) throw Error(ErrorKind::kData, results, "lidars." + l.name + ": missing");
-    initial_T_B_L.push_back(it->T_base_lidar_initial);
-    final_T_B_L.push_back(it->T_base_lidar);
-  }
-  run.before = mergeClouds(run.capture, run.capture.T_W_B, initial_T_B_L);
-  run.after = mergeClouds(run.capture, run.result.T_W_B, final_T_B_L);
-  // Write beside, then rename over the old report files one by one (each file whole).
-  const fs::path tmp = fs::path(out_dir) / (".report.tmp-" + std::to_string(::getpid()));
-  fs::create_directories(tmp);
-  std::vector<std::string> written;
-  try {
-    for (const auto& f : io::writeReport(run.result, run.before, run.after, tmp.string())) {
-      const fs::path dst = fs::path(out_dir) / fs::path(f).filename();
-      fs::rename(f, dst);
-      written.push_back(dst.string());
-    }
-  } catch (...) {
-    fs::remove_all(tmp);
-    throw;
-  }
-  fs::remove_all(tmp);
-  return written;
 }
 
 }  // namespace rigcal

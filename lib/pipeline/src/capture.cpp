@@ -2,13 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <map>
 
 #include "rigcal/core/error.h"
-#include "rigcal/io/point_file.h"
-#include "rigcal/io/sweep_dir.h"
-#include "rigcal/io/tum_poses.h"
 #include "rigcal/pipeline/icp.h"
 #include "rigcal/pipeline/initial_guess.h"
 #include "rigcal/pipeline/keyframes.h"
@@ -18,33 +14,8 @@ namespace rigcal {
 
 namespace {
 
-std::vector<std::string> orderedNames(const Config& config) {
-  std::vector<std::string> names = {config.base_lidar};
-  for (const auto& l : config.lidars)
-    if (l.name != config.base_lidar) names.push_back(l.name);
-  return names;
-}
-
 void throwIfCancelled(const CancelFn& cancelled, const std::string& where) {
   if (cancelled && cancelled()) throw Error(ErrorKind::kInterrupted, "interrupted " + where);
-}
-
-std::vector<Scan> readAll(const Config& config, const LidarFiles& files, LidarCapture* out,
-                          const CancelFn& cancelled) {
-  std::vector<Scan> scans;
-  scans.reserve(files.files.size());
-  for (const auto& f : files.files) {
-    throwIfCancelled(cancelled, "while reading " + files.dir);
-    ReadOptions options = config.readOptions(files.name);
-    options.stamp_ns = f.stamp_ns;
-    PointFileResult r = readPointFile(f.path, options);
-    r.scan.stamp_ns = f.stamp_ns;
-    out->points += static_cast<std::int64_t>(r.stats.points_kept);
-    out->dropped += static_cast<std::int64_t>(r.stats.points_read - r.stats.points_kept);
-    scans.push_back(std::move(r.scan));
-  }
-  out->files = static_cast<int>(files.files.size());
-  return scans;
 }
 
 // Scan i of `scans` for the capture: moved out on its last use (uses[i] counts them down), copied before.
@@ -55,14 +26,10 @@ Scan takeScan(std::vector<Scan>& scans, std::size_t i, std::vector<int>* uses) {
 // The initial base trajectory (rig_odometry.h): scan-to-map ICP over the base scans (shared with
 // the per-lidar odometry of the automatic initial guess), or, where the base alone does not
 // connect them, over the scans of all lidars merged through their initial extrinsics.
-std::vector<SE3> icpTrajectory(const Config& config, const std::vector<std::string>& names,
-                               const std::vector<std::vector<Scan>>& all, const LogFn& log, Capture* cap) {
+std::vector<SE3> icpTrajectory(const Capture& capture, const std::vector<std::vector<Scan>>& all,
+                               const RigOdometrySettings& settings, const LogFn& log, KeyframedCapture* cap) {
   std::vector<std::optional<SE3>> T_B_L = {SE3::Identity()};
-  for (std::size_t k = 1; k < names.size(); ++k) {
-    const LidarSettings* ls = config.lidar(names[k]);
-    T_B_L.push_back(ls ? ls->initial_extrinsic : std::nullopt);
-  }
-  const RigOdometrySettings settings;
+  for (std::size_t k = 1; k < capture.lidars.size(); ++k) T_B_L.push_back(capture.lidars[k].initial_extrinsic);
   const InitialTrajectory r = initialTrajectory(all, T_B_L, settings, log);
   if (!r.ok)
     throw Error(ErrorKind::kData, "initial base trajectory: " + r.message + "; provide poses.txt in the sweep directory");
@@ -73,23 +40,24 @@ std::vector<SE3> icpTrajectory(const Config& config, const std::vector<std::stri
 
 }  // namespace
 
-Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log, const CancelFn& cancelled) {
-  const std::vector<std::string> names = orderedNames(config);
-  const SweepListing listing = listSweepDirectory(config.data_dir, names);
-  Capture cap;
-  std::vector<std::vector<Scan>> all(names.size());
-  for (std::size_t k = 0; k < names.size(); ++k) {
-    const auto it = std::find_if(listing.lidars.begin(), listing.lidars.end(),
-                                 [&](const LidarFiles& l) { return l.name == names[k]; });
-    if (it == listing.lidars.end())
-      throw Error(ErrorKind::kData, config.data_dir, "no folder for lidar '" + names[k] + "'");
-    LidarCapture lc;
-    lc.name = names[k];
-    all[k] = readAll(config, *it, &lc, cancelled);
+KeyframedCapture keyframeCapture(Capture capture, const CalibrateSettings& settings, const LogFn& log) {
+  if (capture.lidars.empty()) throw Error(ErrorKind::kData, capture.source, "the capture has no lidars");
+  KeyframedCapture cap;
+  cap.mode = capture.mode;
+  cap.source = capture.source;
+  std::vector<std::vector<Scan>> all(capture.lidars.size());
+  for (std::size_t k = 0; k < capture.lidars.size(); ++k) {
+    LidarRecording& rec = capture.lidars[k];
+    if (rec.scans.empty()) throw Error(ErrorKind::kData, rec.source, "lidar '" + rec.name + "' has no scans");
+    KeyframedLidar lc;
+    lc.name = rec.name;
+    lc.initial_extrinsic = rec.initial_extrinsic;
+    lc.noise = rec.noise;
+    lc.points = rec.points;
+    lc.dropped = rec.dropped;
+    lc.files = rec.files;
+    all[k] = std::move(rec.scans);
     cap.lidars.push_back(std::move(lc));
-    if (log)
-      log("read " + names[k] + ": " + std::to_string(cap.lidars.back().files) + " scans, " +
-          std::to_string(cap.lidars.back().points) + " points");
   }
 
   // Base trajectory over all base scans.
@@ -97,15 +65,15 @@ Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log,
   std::vector<std::int64_t> base_stamps;
   for (const auto& s : base) base_stamps.push_back(s.stamp_ns);
   std::vector<SE3> base_poses;
-  if (config.capture.mode == CaptureMode::kStatic) {
+  if (capture.mode == CaptureMode::kStatic) {
     base_poses.assign(base.size(), SE3::Identity());
     cap.trajectory_source = "static";
-  } else if (!listing.poses_path.empty()) {
-    const PoseTrack track = poseTrackOf(readTumPoses(listing.poses_path));
-    if (track.empty()) throw Error(ErrorKind::kData, listing.poses_path, "stamps are not increasing");
+  } else if (!capture.base_poses.empty()) {
+    const PoseTrack track = poseTrackOf(capture.base_poses);
+    if (track.empty()) throw Error(ErrorKind::kData, capture.base_poses_source, "stamps are not increasing");
     for (const auto s : base_stamps) {
       const auto T = track.at(s, 50'000'000);
-      if (!T) throw Error(ErrorKind::kData, listing.poses_path, "no pose near base scan stamp " + std::to_string(s));
+      if (!T) throw Error(ErrorKind::kData, capture.base_poses_source, "no pose near base scan stamp " + std::to_string(s));
       base_poses.push_back(*T);
     }
     const SE3 T0inv = base_poses.front().inverse();  // W = first base scan
@@ -113,15 +81,15 @@ Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log,
     cap.trajectory_source = "poses.txt";
   } else {
     cap.trajectory_source = "icp";
-    base_poses = base.size() > 1 ? icpTrajectory(config, names, all, log, &cap) : std::vector<SE3>{SE3::Identity()};
+    base_poses = base.size() > 1 ? icpTrajectory(capture, all, settings.trajectory, log, &cap) : std::vector<SE3>{SE3::Identity()};
   }
 
-  throwIfCancelled(cancelled, "after the initial base trajectory");
+  throwIfCancelled(settings.cancelled, "after the initial base trajectory");
   std::vector<Keyframe> keyframes;
-  if (config.capture.mode == CaptureMode::kStatic) {
+  if (capture.mode == CaptureMode::kStatic) {
     keyframes.push_back(Keyframe{0, base_stamps.front(), SE3::Identity()});
   } else {
-    keyframes = selectKeyframes(base_stamps, base_poses, config.keyframes);
+    keyframes = selectKeyframes(base_stamps, base_poses, settings.keyframes);
   }
   // Scans move into the capture on their last use (memory: a copy of every scan doubled the peak).
   std::vector<int> base_uses(base.size(), 0);
@@ -139,7 +107,7 @@ Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log,
   for (std::size_t i = 1; i < cap.keyframe_stamps_ns.size(); ++i)
     max_dt = std::min(max_dt, (cap.keyframe_stamps_ns[i] - cap.keyframe_stamps_ns[i - 1]) / 2);
   const PoseTrack track(base_stamps, base_poses);
-  for (std::size_t k = 1; k < names.size(); ++k) {
+  for (std::size_t k = 1; k < all.size(); ++k) {
     std::vector<std::int64_t> stamps;
     for (const auto& s : all[k]) stamps.push_back(s.stamp_ns);
     const AssignmentResult a = assignScans(keyframes, track, stamps, max_dt, max_dt);
@@ -155,11 +123,11 @@ Capture readCapture(const Config& config, int /*num_threads*/, const LogFn& log,
       cap.lidars[k].keyframe.push_back(static_cast<int>(kf));
     }
     if (best.empty())
-      throw Error(ErrorKind::kData, (std::filesystem::path(config.data_dir) / names[k]).lexically_normal().string(),
-                  "no scan of lidar '" + names[k] + "' is within " + std::to_string(max_dt / 1'000'000) +
+      throw Error(ErrorKind::kData, capture.lidars[k].source,
+                  "no scan of lidar '" + cap.lidars[k].name + "' is within " + std::to_string(max_dt / 1'000'000) +
                       " ms of a base keyframe (are the stamps on the same clock?)");
     if (!a.unassigned.empty())
-      cap.warnings.push_back(names[k] + ": " + std::to_string(a.unassigned.size()) +
+      cap.warnings.push_back(cap.lidars[k].name + ": " + std::to_string(a.unassigned.size()) +
                              " scans far from every keyframe were not used");
   }
   return cap;

@@ -36,12 +36,13 @@ Vec3 rotationCoveredDeg(const std::vector<SE3>& T_W_B) {
   return (hi - lo) / kDeg;
 }
 
-CheckReport checkCapture(const Config& config, const CheckSettings& settings, const LogFn& log) {
+CheckReport checkCapture(Capture capture, const CheckSettings& settings, const LogFn& log) {
   CheckReport rep;
-  const Capture cap = readCapture(config, settings.num_threads, log);
+  const CalibrateSettings& cs = settings.calibrate;
+  const KeyframedCapture cap = keyframeCapture(std::move(capture), cs, log);
   const int M = static_cast<int>(cap.keyframe_stamps_ns.size());
   const int K = static_cast<int>(cap.lidars.size());
-  rep.mode = config.capture.mode == CaptureMode::kStatic ? "static" : "sweep";
+  rep.mode = cap.mode == CaptureMode::kStatic ? "static" : "sweep";
   rep.keyframes = M;
   rep.trajectory_source = cap.trajectory_source;
   rep.warnings = cap.warnings;
@@ -50,19 +51,19 @@ CheckReport checkCapture(const Config& config, const CheckSettings& settings, co
   std::vector<LidarInitialGuess> guesses;
   RigState state;
   state.T_W_B = cap.T_W_B;
-  state.T_B_L = initialExtrinsics(config, cap, settings.initial_guess, log, &guesses);
+  state.T_B_L = initialExtrinsics(cap, cs.initial_guess, log, &guesses);
 
   // One association at the initial state, noise from the config (0.02 m where not given).
-  VoxelSettings vs = settings.association;
-  vs.num_threads = settings.num_threads;
+  VoxelSettings vs = cs.association;
+  vs.num_threads = cs.num_threads;
   vs.noise_models.clear();
   std::vector<double> sigma(K, 0.02);
   for (int k = 0; k < K; ++k) {
-    const LidarSettings* ls = config.lidar(cap.lidars[k].name);
+    const std::optional<LidarNoiseSettings>& given = cap.lidars[k].noise;
     PointNoiseModel model;
-    if (ls && ls->noise) {
-      model = PointNoiseModel{ls->noise->range_sigma_m, ls->noise->angle_sigma_deg * kDeg};
-      sigma[k] = ls->noise->range_sigma_m;
+    if (given) {
+      model = PointNoiseModel{given->range_sigma_m, given->angle_sigma_deg * kDeg};
+      sigma[k] = given->range_sigma_m;
     }
     vs.noise_models.push_back(model);
   }
@@ -81,12 +82,12 @@ CheckReport checkCapture(const Config& config, const CheckSettings& settings, co
   // Predicted covariance: Laplace form at the initial state (poses free except the gauge).
   RigProblemSettings ps;
   ps.noise_sigma_m = sigma;
-  ps.num_threads = settings.num_threads;
+  ps.num_threads = cs.num_threads;
   ps.robust = ScheduleSettings{}.stage.robust;
   RigProblem problem(assoc.features, M, K, ps);
   problem.updateWeights(state);
   // The Laplace form alone: the empirical sandwich needs the solution, not the initial guess.
-  const ExtrinsicCovariance cov = extrinsicCovariance(problem, state, settings.covariance, /*at_solution=*/false);
+  const ExtrinsicCovariance cov = extrinsicCovariance(problem, state, cs.covariance, /*at_solution=*/false);
 
   std::vector<int> planes(K, 0), covisible(K, 0);
   for (const auto& f : assoc.features) {
@@ -99,7 +100,7 @@ CheckReport checkCapture(const Config& config, const CheckSettings& settings, co
   }
 
   for (int k = 0; k < K; ++k) {
-    const LidarCapture& l = cap.lidars[k];
+    const KeyframedLidar& l = cap.lidars[k];
     LidarCheck c;
     c.name = l.name;
     c.files = l.files;
@@ -126,7 +127,7 @@ CheckReport checkCapture(const Config& config, const CheckSettings& settings, co
           c.stddev_rotation_deg(a) = std::sqrt(std::max(0.0, C(a, a))) / kDeg;
           c.stddev_translation_m(a) = std::sqrt(std::max(0.0, C(3 + a, 3 + a)));
         }
-        c.observability = analyseObservability(C, settings.covariance);
+        c.observability = analyseObservability(C, cs.covariance);
       }
       if (rep.mode == "sweep") {
         int a = 0;
@@ -142,8 +143,8 @@ CheckReport checkCapture(const Config& config, const CheckSettings& settings, co
                             "); the lidars must see common surfaces during the capture");
       if (!c.observability.ok)
         c.reasons.push_back(who + "predicted 1-sigma above the limits (" +
-                            num(settings.covariance.max_stddev_rotation_deg, 2) + " deg, " +
-                            num(settings.covariance.max_stddev_translation_m * 1000.0, 0) + " mm): " +
+                            num(cs.covariance.max_stddev_rotation_deg, 2) + " deg, " +
+                            num(cs.covariance.max_stddev_translation_m * 1000.0, 0) + " mm): " +
                             c.observability.description);
     }
     for (const auto& r : c.reasons) rep.reasons.push_back(r);

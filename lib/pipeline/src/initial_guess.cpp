@@ -421,9 +421,9 @@ Eigen::Matrix3Xd planarNormals(const Eigen::Matrix3Xf& points, const NearestNeig
   return normals;
 }
 
-BaseMap buildBaseMap(const Capture& cap, double voxel_m, int normal_neighbors) {
+BaseMap buildBaseMap(const KeyframedCapture& cap, double voxel_m, int normal_neighbors) {
   BaseMap m;
-  const LidarCapture& base = cap.lidars[0];
+  const KeyframedLidar& base = cap.lidars[0];
   Eigen::Matrix3Xf all(3, 0);
   for (std::size_t i = 0; i < base.scans.size(); ++i)
     all = voxelDownsample(concat(all, transformed(cap.T_W_B[base.keyframe[i]], base.scans[i].points)), voxel_m);
@@ -495,7 +495,7 @@ OverlapResult overlapFit(const std::vector<Eigen::Matrix3Xd>& sources, const std
   return out;
 }
 
-std::vector<Eigen::Matrix3Xd> downsampledScans(const LidarCapture& l, const std::vector<std::size_t>& which,
+std::vector<Eigen::Matrix3Xd> downsampledScans(const KeyframedLidar& l, const std::vector<std::size_t>& which,
                                                double voxel_m, Eigen::Index max_points) {
   std::vector<Eigen::Matrix3Xd> out;
   for (const std::size_t i : which) {
@@ -529,8 +529,8 @@ struct PlacedScans {
   std::vector<SE3> poses;
 };
 
-PlacedScans placedScans(const Capture& cap, int k, int keyframes, double fine_voxel_m, Eigen::Index fine_points) {
-  const LidarCapture& l = cap.lidars[k];
+PlacedScans placedScans(const KeyframedCapture& cap, int k, int keyframes, double fine_voxel_m, Eigen::Index fine_points) {
+  const KeyframedLidar& l = cap.lidars[k];
   const std::vector<std::size_t> which = spread(l.scans.size(), keyframes);
   PlacedScans out;
   for (const auto i : which) out.poses.push_back(cap.T_W_B[l.keyframe[i]]);
@@ -583,7 +583,7 @@ SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedSc
   return out;
 }
 
-LidarInitialGuess staticSearch(const Capture& cap, int k, const std::optional<SE3>& prior,
+LidarInitialGuess staticSearch(const KeyframedCapture& cap, int k, const std::optional<SE3>& prior,
                                const InitialGuessSettings& s, const BaseMap& map, const LogFn& log) {
   LidarInitialGuess out;
   out.name = cap.lidars[k].name;
@@ -661,9 +661,9 @@ class DirectionSet {
 // sweep and turned into the world by R_W_B(j) R, that point along a direction the base map has
 // (DirectionSet). A room's normals are symmetric under some turns, so the best `count` local
 // maxima at least `separation_deg` apart are returned, for the overlap fit to tell apart.
-std::vector<Mat3> normalRotationCandidates(const Capture& cap, int k, const BaseMap& map,
+std::vector<Mat3> normalRotationCandidates(const KeyframedCapture& cap, int k, const BaseMap& map,
                                            const InitialGuessSettings& s) {
-  const LidarCapture& l = cap.lidars[k];
+  const KeyframedLidar& l = cap.lidars[k];
   const DirectionSet base(map.normals, s.normal_search_cell_deg);
   std::vector<Vec3> local;     // lidar normals, lidar frame
   std::vector<Mat3> to_world;  // R_W_B(j) of the keyframe each came from
@@ -724,14 +724,14 @@ std::optional<Vec3> principalAxis(const std::vector<Mat3>& rotations) {
 
 }  // namespace
 
-LidarInitialGuess estimateInitialExtrinsic(const Capture& cap, int k, const std::optional<SE3>& prior,
+LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, const std::optional<SE3>& prior,
                                            const InitialGuessSettings& s, const LogFn& log) {
   LidarInitialGuess out;
   if (k <= 0 || k >= static_cast<int>(cap.lidars.size())) {
     out.message = "lidar index out of range";
     return out;
   }
-  const LidarCapture& l = cap.lidars[k];
+  const KeyframedLidar& l = cap.lidars[k];
   out.name = l.name;
   if (l.scans.empty()) {
     out.message = "no scans joined a keyframe";
@@ -867,24 +867,23 @@ LidarInitialGuess estimateInitialExtrinsic(const Capture& cap, int k, const std:
   return out;
 }
 
-std::vector<SE3> initialExtrinsics(const Config& config, const Capture& cap, const InitialGuessSettings& s,
+std::vector<SE3> initialExtrinsics(const KeyframedCapture& cap, const InitialGuessSettings& s,
                                    const LogFn& log, std::vector<LidarInitialGuess>* details) {
   std::vector<SE3> out;
   const bool single_keyframe = cap.T_W_B.size() <= 1;
   for (std::size_t k = 0; k < cap.lidars.size(); ++k) {
-    const LidarSettings* ls = config.lidar(cap.lidars[k].name);
     if (k == 0) {
       out.push_back(SE3::Identity());
       continue;
     }
-    const std::optional<SE3> prior = ls ? ls->initial_extrinsic : std::nullopt;
+    const std::optional<SE3>& prior = cap.lidars[k].initial_extrinsic;
     if (prior && !single_keyframe) {
       out.push_back(*prior);
       continue;
     }
     const LidarInitialGuess g = estimateInitialExtrinsic(cap, static_cast<int>(k), prior, s, log);
     if (!g.ok)
-      throw Error(ErrorKind::kData, config.source_path,
+      throw Error(ErrorKind::kData, cap.source,
                   "lidars." + cap.lidars[k].name + ": the automatic initial guess failed: " + g.message +
                       "; give the CAD extrinsic {translation_m, rpy_deg}");
     if (log) log("initial guess " + g.name + " (" + g.method + "): " + g.message);

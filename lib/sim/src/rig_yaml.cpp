@@ -9,7 +9,7 @@
 #include <set>
 #include <sstream>
 
-namespace rigcal::io {
+namespace rigcal::sim {
 
 namespace {
 constexpr double kDeg = M_PI / 180.0;
@@ -174,7 +174,7 @@ RigFileResult loadRigFile(const std::string& path) {
   return result;
 }
 
-bool writeGroundTruth(const std::string& path, const sim::SimulationResult& r,
+bool writeGroundTruth(const std::string& path, const SimulationResult& r,
                       const GroundTruthInfo& info, std::string* error) {
   YAML::Emitter out;
   out.SetDoublePrecision(12);
@@ -212,7 +212,7 @@ bool writeGroundTruth(const std::string& path, const sim::SimulationResult& r,
   for (std::int64_t s : r.keyframe_stamps_ns) out << s;
   out << YAML::EndSeq;
   out << YAML::Key << "poses" << YAML::Value << YAML::BeginSeq;
-  for (const sim::StampedPose& p : r.poses) {
+  for (const StampedPose& p : r.poses) {
     out << YAML::Flow << YAML::BeginMap << YAML::Key << "stamp_ns" << YAML::Value << p.stamp_ns;
     out << YAML::Key << "T_world_base" << YAML::Value;
     emitMatrix(out, p.T_W_B.matrix());
@@ -236,7 +236,7 @@ bool writeGroundTruth(const std::string& path, const sim::SimulationResult& r,
 }
 
 bool writeCalibrationConfig(const std::string& path, const std::string& data_dir,
-                            const sim::SimulationResult& r,
+                            const SimulationResult& r,
                             const std::map<std::string, InitialExtrinsic>& initial,
                             std::string* error) {
   YAML::Emitter out;
@@ -301,4 +301,4 @@ std::map<std::string, SE3> readGroundTruthExtrinsics(const std::string& path) {
   return out;
 }
 
-}  // namespace rigcal::io
+}  // namespace rigcal::sim

@@ -10,7 +10,7 @@
 
 namespace rigcal::bench {
 
-/// The sample sweep (sample_data/) as the bench scene: read with readCapture, associated once with
+/// The sample sweep (sample_data/) as the bench scene: read with io::loadCapture and keyframeCapture, associated once with
 /// the voxel associator at the start state (the config's initial extrinsics and the capture's
 /// initial trajectory), with the point indices of every (feature, keyframe, lidar) kept so that
 /// every method sees exactly the associated points.
@@ -26,7 +26,7 @@ struct SampleSceneInfo {
   int lidars = 0;
   std::vector<std::string> lidar_names;  ///< base first
   std::vector<double> noise_sigma_m;     ///< per lidar, from the config (range sigma) [m]
-  std::string trajectory_source;         ///< readCapture's initial trajectory
+  std::string trajectory_source;         ///< keyframeCapture's initial trajectory
   double points_read = 0.0;              ///< valid points in the capture [-]
   double read_s = 0.0, associate_s = 0.0;  ///< wall time [s]
   double start_max_error_deg = 0.0, start_max_error_m = 0.0;  ///< of the start extrinsics

@@ -6,7 +6,7 @@
 //  - registration: the closed-form solvers (FS3R, SVD/Umeyama, Cayley) on known correspondences,
 //    and rigcal's ICP (point-to-point FS3R, point-to-plane) vs PCL GICP on pairs of sample scans;
 //  - pipeline: calibrate()'s per-stage breakdown on sample_data, and the ICP-based calibration
-//    baseline of issue 9 (GICP of every non-base scan to the base map, alternating with base pose
+//    baseline (GICP of every non-base scan to the base map, alternating with base pose
 //    refinement against the map of all lidars) from the same start, errors against the truth.
 //
 // Times are medians of repeats that alternate the two methods of a pair; CPU time is the
@@ -155,11 +155,11 @@ struct IcpCalibrationResult {
   Timing total;
 };
 
-/// The ICP-based calibration of issue 9 on a capture, from T_B_L_init and capture.T_W_B:
+/// The ICP-based calibration baseline on a capture, from T_B_L_init and capture.T_W_B:
 /// per round (1) each non-base scan (keyframe j, lidar k) registered with GICP to the map of all
 /// base scans, T_B_L[k] = mean over j of T_W_B[j]^-1 T_W_L(j, k); (2) each base scan j (but the
 /// gauge keyframe 0) registered to the map of every other keyframe's scans of all lidars.
-IcpCalibrationResult icpCalibration(const Capture& capture, const std::vector<SE3>& T_B_L_init,
+IcpCalibrationResult icpCalibration(const KeyframedCapture& capture, const std::vector<SE3>& T_B_L_init,
                                     const IcpCalibrationSettings& settings);
 
 struct PipelineSuiteSettings {

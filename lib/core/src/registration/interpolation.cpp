@@ -24,7 +24,7 @@ SE3 interpolatePoseOnly(const SE3& T_a, const SE3& T_b, double s, const Interpol
   return T_a * expSE3(s * logSE3(T_a.inverse() * T_b));
 }
 
-InterpolatedPose interpolatePose(const StampedPose& a, const StampedPose& b, double stamp_s,
+InterpolatedPose interpolatePose(const StampedPoseWithCovariance& a, const StampedPoseWithCovariance& b, double stamp_s,
                                  const InterpolationSettings& settings, const Mat6* cross_ab) {
   InterpolatedPose out;
   const double span = b.stamp_s - a.stamp_s;

@@ -1,4 +1,4 @@
-// Noise level per lidar (issue 4 item 7, DESIGN.md "Covariance"): given in the config or estimated
+// Noise level per lidar (DESIGN.md "Covariance"): given in the config or estimated
 // from the residuals at the solution by the chi-square rule.
 //
 // With isotropic point noise sigma_k, the squared point-to-feature distances of lidar k sum to

@@ -19,16 +19,12 @@
 #include <string>
 #include <vector>
 
+#include "rigcal/core/calibrate_settings.h"
+#include "rigcal/core/capture.h"
 #include "rigcal/core/se3.h"
 #include "rigcal/io/point_file.h"
 
 namespace rigcal {
-
-/// Per-lidar point noise (DESIGN.md "Covariance"): range noise along the ray, angular across it.
-struct LidarNoiseSettings {
-  double range_sigma_m = 0.02;     ///< s_r [m]
-  double angle_sigma_deg = 0.05;   ///< s_a [deg]
-};
 
 struct LidarSettings {
   std::string name;
@@ -41,8 +37,6 @@ struct LidarSettings {
   double max_range_m = 200.0;  ///< points farther are dropped [m]
 };
 
-enum class CaptureMode { kSweep, kStatic };
-
 struct CaptureSettings {
   CaptureMode mode = CaptureMode::kSweep;  ///< sweep: the rig moves; static: one keyframe
   /// Per-point time field: "" = auto (t, time, timestamp, offset_time), "none" = ignore time.
@@ -50,15 +44,6 @@ struct CaptureSettings {
   double time_unit_s = 1.0;  ///< seconds per unit of the time field (key `time_unit`: s|ms|us|ns) [s]
   TimeReference time_reference = TimeReference::kAuto;  ///< auto | relative | absolute
   std::size_t min_valid_points = 100;  ///< a scan with fewer valid points is an input error [points]
-};
-
-struct KeyframeSettings {
-  double angle_deg = 10.0;   ///< a new keyframe after this much base rotation [deg]
-  double distance_m = 0.5;   ///< ... or this much base travel [m]
-  /// Stop-and-go capture: one keyframe per stop (scans between stops are skipped).
-  bool stop_and_go = false;
-  double still_angle_deg = 0.2;   ///< consecutive scans closer than this are one stop [deg]
-  double still_distance_m = 0.02; ///< ... and closer than this [m]
 };
 
 struct Config {

@@ -1,4 +1,4 @@
-// Integration snippets of a calibration (issue 10 item 3): the extrinsics T_base_lidar as
+// Integration snippets of a calibration: the extrinsics T_base_lidar as
 //  - a URDF snippet: one link per lidar, a fixed joint from the base lidar's link to each other one
 //    (<origin xyz rpy>, rpy = fixed-axis roll-pitch-yaw, R = Rz(yaw) Ry(pitch) Rx(roll), radians);
 //  - a ROS 2 Python launch file with one tf2_ros static_transform_publisher per non-base lidar

@@ -1,4 +1,4 @@
-// The human report of a calibration (issue 10 item 4): OUT/report.txt and OUT/report.html
+// The human report of a calibration: OUT/report.txt and OUT/report.html
 // (self-contained: every image is an embedded base64 PNG data URI, no scripts, no external files).
 //
 // Both open with a summary table (per lidar: extrinsic, 1-sigma, change from the initial guess,

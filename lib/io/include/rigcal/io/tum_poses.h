@@ -8,14 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "rigcal/core/se3.h"
+#include "rigcal/core/pose_track.h"
 
 namespace rigcal {
-
-struct StampedPose {
-  std::int64_t stamp_ns = 0;        ///< [ns]
-  SE3 T_W_B = SE3::Identity();      ///< base pose [m]
-};
 
 /// Reads a TUM file. Throws rigcal::Error (kData) "<path>:<line>: ..." for a wrong value count, a
 /// non-number, a quaternion whose norm is off 1 by more than 1e-3 (others are normalised), and

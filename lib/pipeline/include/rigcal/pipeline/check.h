@@ -2,7 +2,7 @@
 // (config guess or the automatic initial guess), runs one voxel association at it and predicts
 // each extrinsic's 1-sigma from the Laplace information there (core/covariance.h), with the
 // rotation the base trajectory covers, the planes each lidar sees and those it shares with the
-// base. Nothing is optimised; the verdict names every shortfall in words (issue 7 item 6).
+// base. Nothing is optimised; the verdict names every shortfall in words.
 #pragma once
 
 #include <cstdint>
@@ -12,7 +12,8 @@
 #include "rigcal/core/covariance.h"
 #include "rigcal/core/se3.h"
 #include "rigcal/core/voxel/voxel_settings.h"
-#include "rigcal/io/config.h"
+#include "rigcal/core/calibrate_settings.h"
+#include "rigcal/core/capture.h"
 #include "rigcal/pipeline/capture.h"
 #include "rigcal/pipeline/initial_guess.h"
 
@@ -27,10 +28,10 @@ struct CheckSettings {
   int min_covisible_features = 20;
   /// Each lidar must see at least this many plane features [features].
   int min_planes = 20;
-  CovarianceSettings covariance;      ///< the 1-sigma limits of a trustworthy extrinsic
-  VoxelSettings association;          ///< association settings (round 0 of its schedule is used)
-  InitialGuessSettings initial_guess; ///< for `auto` and static captures
-  int num_threads = 1;
+  /// What calibrate would run with: keyframes, trajectory, the 1-sigma limits of a trustworthy
+  /// extrinsic (covariance), the association (round 0 of its schedule), the initial guess (for
+  /// `auto` and static captures), threads.
+  CalibrateSettings calibrate;
 };
 
 struct LidarCheck {
@@ -61,8 +62,8 @@ struct CheckReport {
   std::vector<std::string> warnings;
 };
 
-/// Runs the check. Throws rigcal::Error for config and input-data errors (as calibrate does).
-CheckReport checkCapture(const Config& config, const CheckSettings& settings = {}, const LogFn& log = {});
+/// Runs the check. Throws rigcal::Error for input-data errors (as calibrate does).
+CheckReport checkCapture(Capture capture, const CheckSettings& settings = {}, const LogFn& log = {});
 
 /// Rotation covered about the W axes by a pose sequence: the world-frame increments
 /// Log(R_i R_{i-1}^T) accumulated (unwrapped), max - min per axis [deg].

@@ -1,5 +1,5 @@
 // Keyframes on the base lidar and the assignment of every other lidar's scans to them
-// (DESIGN.md "Time"; issue 7 item 3). Core types only: stamps [ns] and SE3 poses T_W_B.
+// (DESIGN.md "Time"). Core types only: stamps [ns] and SE3 poses T_W_B.
 #pragma once
 
 #include <cstdint>
@@ -7,39 +7,10 @@
 #include <vector>
 
 #include "rigcal/core/se3.h"
-#include "rigcal/io/config.h"  // KeyframeSettings (plain struct)
-#include "rigcal/io/tum_poses.h"
+#include "rigcal/core/calibrate_settings.h"
+#include "rigcal/core/pose_track.h"
 
 namespace rigcal {
-
-/// A base trajectory: poses T_W_B at increasing stamps, interpolated on SE(3) between them
-/// (core/se3.h interpolate: T_a Exp(s Log(T_a^-1 T_b)), the geodesic of
-/// nd-rigid-registration-cayley-covariance.md section III-C).
-class PoseTrack {
- public:
-  PoseTrack() = default;
-  /// Requires stamps strictly increasing and as many poses as stamps (else empty()).
-  PoseTrack(std::vector<std::int64_t> stamps_ns, std::vector<SE3> T_W_B);
-
-  bool empty() const { return stamps_.empty(); }
-  std::size_t size() const { return stamps_.size(); }
-  std::int64_t front() const { return stamps_.front(); }
-  std::int64_t back() const { return stamps_.back(); }
-  const std::vector<std::int64_t>& stamps() const { return stamps_; }
-  const std::vector<SE3>& poses() const { return poses_; }
-
-  /// T_W_B at t; outside [front, back] extrapolates the end segment up to max_extrapolation_ns,
-  /// beyond that (or on an empty track) nullopt. A single-pose track is constant within the margin.
-  std::optional<SE3> at(std::int64_t t_ns, std::int64_t max_extrapolation_ns = 0) const;
-
- private:
-  std::vector<std::int64_t> stamps_;
-  std::vector<SE3> poses_;
-};
-
-/// The track of stamped poses (poses.txt, the simulator's truth); empty when the stamps do not
-/// increase.
-PoseTrack poseTrackOf(const std::vector<StampedPose>& poses);
 
 struct Keyframe {
   std::size_t base_scan = 0;     ///< index into the base lidar's scans

@@ -16,42 +16,12 @@
 #include <vector>
 
 #include "rigcal/core/scan.h"
+#include "rigcal/core/calibrate_settings.h"
 #include "rigcal/core/se3.h"
 #include "rigcal/pipeline/capture.h"
 #include "rigcal/pipeline/initial_guess.h"
 
 namespace rigcal {
-
-struct RigOdometrySettings {
-  /// Scan-to-map ICP of both odometries (initial_guess.h defaults: point-to-plane, 1 m gate
-  /// shrinking to 3 x rmse, at least 0.1 m, 0.1 m voxels).
-  OdometrySettings odometry;
-  /// A base-only step registering less than this share of its (downsampled) points is not
-  /// connected to the map: the base odometry is rejected and the rig odometry runs [-].
-  double min_base_inlier_share = 0.5;
-  /// The rig odometry fails on a step below this share (after the search) [-].
-  double min_rig_inlier_share = 0.3;
-  /// Where the constant-velocity prediction and the previous pose register less than half of a
-  /// merged scan (an irregular stop, a gap), rotations by these angles about the base z axis
-  /// applied to the previous pose are tried as well; the largest inlier share wins [deg].
-  /// Every 5 deg: from a candidate 2.5 deg off, points at 30 m start 1.3 m off, about the ICP's
-  /// 1 m gate; at 10 deg the 45 deg gap of the gap capture was missed.
-  std::vector<double> search_yaw_deg = [] {
-    std::vector<double> v;
-    for (int a = -120; a <= 120; a += 5)
-      if (a != 0) v.push_back(a);
-    return v;
-  }();
-  /// +1 / -1: the sweep turns one way about the base z axis, so only search_yaw_deg of that sign
-  /// are tried; 0: both. initialTrajectory sets it from the base-only run (turnDirection), whose step rotations
-  /// are good even where its translations slide (narrow field: one facade and the ground). Across
-  /// a gap a backward candidate lays the scan inside the mapped sector, where the ground alone
-  /// matches about as many points as the true, half-overlapping placement [-].
-  int turn_direction = 0;
-  /// Another lidar's scan joins a base scan when their stamps differ by at most this, and by at
-  /// most half the smallest base scan spacing [s].
-  double max_pair_dt_s = 0.5;
-};
 
 /// Scans of every lidar (index 0 the base) and the extrinsics that place them: scan_sets[k] in time
 /// order (any stamps), T_B_L[k] (T_B_L[0] ignored, the identity).

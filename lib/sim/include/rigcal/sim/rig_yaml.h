@@ -9,12 +9,12 @@
 #include "rigcal/sim/rig.h"
 #include "rigcal/sim/simulator.h"
 
-namespace rigcal::io {
+namespace rigcal::sim {
 
 struct RigFileResult {
   bool ok = false;
   std::string error;  ///< "<file>:<line>: <key>: expected ..., found ..." when not ok
-  sim::Rig rig;
+  Rig rig;
 };
 
 /// Loads a rig file (format in docs/simulator.md). Missing keys take the LidarModel defaults;
@@ -32,7 +32,7 @@ struct GroundTruthInfo {
 /// Writes ground_truth.yaml: base_lidar, lidars.<name>.{T_base_lidar, translation_m,
 /// quaternion_xyzw, rpy_deg, clock_offset_s, noise}, poses [{stamp_ns, T_world_base}],
 /// keyframes [stamp_ns], planes, scene, rig, seed, command. False with *error on failure.
-bool writeGroundTruth(const std::string& path, const sim::SimulationResult& result,
+bool writeGroundTruth(const std::string& path, const SimulationResult& result,
                       const GroundTruthInfo& info, std::string* error);
 
 /// Initial extrinsic per non-base lidar for the calibration config.
@@ -44,7 +44,7 @@ struct InitialExtrinsic {
 /// Writes the calibration config: data (relative to the config), base_lidar, lidars.<name>.
 /// {initial_extrinsic, noise}, capture {mode: sweep}. False with *error on failure.
 bool writeCalibrationConfig(const std::string& path, const std::string& data_dir,
-                            const sim::SimulationResult& result,
+                            const SimulationResult& result,
                             const std::map<std::string, InitialExtrinsic>& initial,
                             std::string* error);
 
@@ -52,4 +52,4 @@ bool writeCalibrationConfig(const std::string& path, const std::string& data_dir
 /// output against the simulator's truth. Throws rigcal::Error (kData) naming the file and key.
 std::map<std::string, SE3> readGroundTruthExtrinsics(const std::string& path);
 
-}  // namespace rigcal::io
+}  // namespace rigcal::sim

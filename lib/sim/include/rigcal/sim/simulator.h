@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "rigcal/core/pose_track.h"
 #include "rigcal/core/scan.h"
 #include "rigcal/core/se3.h"
 #include "rigcal/sim/lidar_model.h"
@@ -31,11 +32,6 @@ struct SimulationSettings {
   NoiseSettings noise;
   std::uint64_t seed = 1;      ///< every random draw derives from it (same seed, same output)
   int num_threads = 1;         ///< scans simulated in parallel; output does not depend on it
-};
-
-struct StampedPose {
-  std::int64_t stamp_ns = 0;
-  SE3 T_W_B = SE3::Identity();
 };
 
 /// One lidar of the result. Its scans are in time order; in stop-and-go scans[j] is keyframe j.

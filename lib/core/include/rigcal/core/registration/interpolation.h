@@ -27,7 +27,7 @@ struct InterpolationSettings {
   bool allow_extrapolation = false; ///< stamps outside [stamp_a, stamp_b] are an error otherwise
 };
 
-struct StampedPose {
+struct StampedPoseWithCovariance {
   SE3 T = SE3::Identity();
   Mat6 cov = Mat6::Zero();  ///< DESIGN.md tangent [rad^2, m^2]
   double stamp_s = 0.0;     ///< [s]
@@ -49,7 +49,7 @@ SE3 interpolatePoseOnly(const SE3& T_a, const SE3& T_b, double s, const Interpol
 /// covariance E[d_a d_b^T]) is given. Covariance: first-order propagation through the whole
 /// map, J_a Sigma_a J_a^T + J_b Sigma_b J_b^T (+ cross terms); for kSo4Chordal this is eq. 40
 /// applied along the chain F -> blend -> orthonormalise -> F^-1.
-InterpolatedPose interpolatePose(const StampedPose& a, const StampedPose& b, double stamp_s,
+InterpolatedPose interpolatePose(const StampedPoseWithCovariance& a, const StampedPoseWithCovariance& b, double stamp_s,
                                  const InterpolationSettings& settings = {},
                                  const Mat6* cross_ab = nullptr);
 
