@@ -165,7 +165,7 @@ int run(SimulateOptions& o) {
     }
   }
 
-  io::GroundTruthInfo info;
+  sim::GroundTruthInfo info;
   info.rig_name = s.rig.name;
   info.sweep_mode = sim::sweepModeName(s.sweep.mode);
   info.seed = s.seed;
@@ -175,10 +175,10 @@ int run(SimulateOptions& o) {
     std::cerr << "rigcal simulate: " << error << "\n";
     return kData;
   }
-  std::map<std::string, io::InitialExtrinsic> initial;
+  std::map<std::string, sim::InitialExtrinsic> initial;
   for (std::size_t k = 0; k < result.lidars.size(); ++k) {
     const sim::SimulatedLidar& l = result.lidars[k];
-    io::InitialExtrinsic guess;
+    sim::InitialExtrinsic guess;
     guess.automatic = o.init_auto;
     guess.T_B_L = sim::perturbExtrinsic(l.T_B_L, o.init_error_deg, o.init_error_m,
                                         sim::mixSeed(s.seed, 0xc0ffee, k));

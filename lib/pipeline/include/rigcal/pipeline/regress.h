@@ -1,5 +1,5 @@
 // `rigcal regress`: has a lidar moved between two calibrations of the same rig?
-// (docs/reliability.md "Regression"). Core types only: two CalibrationResult in, a verdict per lidar
+// (docs/reliability.md "`rigcal regress`"). Core types only: two CalibrationResult in, a verdict per lidar
 // out; no files, no printing.
 //
 // Per lidar present in both results, with T_b = baseline T_base_lidar and T_c = candidate:
