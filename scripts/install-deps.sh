@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libceres-dev libpcl-dev libopencv-dev libyaml-cpp-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libzstd-dev liblz4-dev libbz2-dev libsqlite3-dev
   clang libclang-rt-14-dev
   python3 python3-yaml
 )

@@ -1,0 +1,51 @@
+// The entry point for the config layer: (bag paths, one topic per lidar) -> each lidar's Scans,
+// streamed in log-time order. Proposed config (docs/input-formats.md "ROS bags"):
+//   data: [recording_0.mcap, recording_1.mcap]      # or .db3, a rosbag2 folder, .bag
+//   lidars: - name: top   topic: /lidar/top/points
+// The constructor validates everything a run needs before any scan is read, so a bad bag fails
+// before anything is written: each topic exists, has a lidar message type, a cdr or ros1 encoding
+// and at least one message. Each failure is a rigcal::Error (kData) naming the file.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/scan.h"
+#include "rigcal/io/bag/bag_reader.h"
+#include "rigcal/io/bag/scan_decoder.h"
+
+namespace rigcal::bag {
+
+/// What one lidar reads from the bags.
+struct LidarTopic {
+  std::string topic;          ///< e.g. "/lidar/top/points"
+  ScanDecodeOptions decode;   ///< per-point time override (default: the driver conventions)
+};
+
+class BagScanStream {
+ public:
+  BagScanStream(const std::vector<std::string>& bag_paths, const std::vector<LidarTopic>& lidars,
+                const ReadLimits& limits = {});
+  ~BagScanStream();
+  BagScanStream(BagScanStream&&) noexcept;
+  BagScanStream& operator=(BagScanStream&&) noexcept;
+
+  /// The next scan of any lidar in log-time order; `lidar` indexes the constructor's list.
+  /// False at the end. Memory: the current chunk(s) and one decoded scan.
+  bool next(std::size_t& lidar, Scan& scan);
+  /// The bag's description of lidar i's topic (type, encoding, message count).
+  const TopicInfo& topic(std::size_t lidar) const;
+  std::size_t lidarCount() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Every scan of every lidar, in memory (tests, small recordings); result[i] is lidar i's scans.
+std::vector<std::vector<Scan>> readBagScans(const std::vector<std::string>& bag_paths,
+                                            const std::vector<LidarTopic>& lidars, const ReadLimits& limits = {});
+
+}  // namespace rigcal::bag

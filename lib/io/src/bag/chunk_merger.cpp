@@ -1,0 +1,41 @@
+#include "chunk_merger.h"
+
+#include <algorithm>
+
+namespace rigcal::bag {
+
+void ChunkMerger::reset(std::vector<BlockRef> blocks, Loader loader) {
+  std::stable_sort(blocks.begin(), blocks.end(),
+                   [](const BlockRef& a, const BlockRef& b) { return a.start_time_ns < b.start_time_ns; });
+  blocks_ = std::move(blocks);
+  loader_ = std::move(loader);
+  next_block_ = 0;
+  heap_ = {};
+  current_ = {};
+  seq_ = 0;
+}
+
+bool ChunkMerger::next(BagMessage& out) {
+  current_ = {};
+  while (next_block_ < blocks_.size() &&
+         (heap_.empty() || blocks_[next_block_].start_time_ns <= heap_.top().log_time_ns)) {
+    scratch_.clear();
+    loader_(blocks_[next_block_].id, scratch_);
+    ++next_block_;
+    for (auto& m : scratch_) {
+      m.seq = seq_++;
+      heap_.push(std::move(m));
+    }
+    scratch_.clear();
+  }
+  if (heap_.empty()) return false;
+  current_ = heap_.top();
+  heap_.pop();
+  out.topic = current_.topic;
+  out.log_time_ns = current_.log_time_ns;
+  out.data = current_.data;
+  out.origin = current_.origin;
+  return true;
+}
+
+}  // namespace rigcal::bag
