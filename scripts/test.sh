@@ -5,6 +5,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
+# The bag tests write their fixtures with pinned Python packages (mcap, rosbags).
+bash scripts/install-test-deps.sh
 if [ "${1:-}" = "--all" ]; then
   ctest --test-dir build --output-on-failure --timeout 3000
 else

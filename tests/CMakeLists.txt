@@ -13,6 +13,11 @@ target_compile_definitions(rigcal_test_support INTERFACE
   RIGCAL_BINARY="$<TARGET_FILE:rigcal>")
 target_link_libraries(rigcal_test_support INTERFACE rigcal::pipeline GTest::gtest_main GTest::gmock)
 
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME bag_fixtures
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/write_bags.py ${CMAKE_BINARY_DIR}/bag_fixtures)
+set_tests_properties(bag_fixtures PROPERTIES FIXTURES_SETUP bag_fixtures LABELS unit)
+
 foreach(label unit integration realdata slow)
   file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/test_*.cpp)
   foreach(src ${_tests})
@@ -32,7 +37,15 @@ foreach(label unit integration realdata slow)
     # of labels would become stray property names (and the whole file's tests vanish), so a test
     # carries one label: the folder's, or the one its `ctest-labels` line names (e.g. slow).
     list(GET _labels -1 _label)
-    gtest_discover_tests(${name} PROPERTIES LABELS ${_label} DISCOVERY_TIMEOUT 60)
+    if(name MATCHES "^test_bag_")
+      # The bag tests read fixtures that tests/fixtures/write_bags.py writes with independent
+      # Python writers (the bag_fixtures test below; a test binary run alone writes them itself).
+      target_compile_definitions(${name} PRIVATE RIGCAL_BAG_FIXTURES="${CMAKE_BINARY_DIR}/bag_fixtures"
+                                 RIGCAL_PYTHON="${Python3_EXECUTABLE}")
+      gtest_discover_tests(${name} PROPERTIES LABELS ${_label} FIXTURES_REQUIRED bag_fixtures DISCOVERY_TIMEOUT 60)
+    else()
+      gtest_discover_tests(${name} PROPERTIES LABELS ${_label} DISCOVERY_TIMEOUT 60)
+    endif()
   endforeach()
 endforeach()
 

@@ -37,6 +37,7 @@ class McapReader final : public BagReader {
   }
   const std::string& path() const override { return src_->name(); }
   std::string formatName() const override { return "mcap"; }
+  bool indexed() const override { return indexed_; }
   const std::vector<TopicInfo>& topics() const override { return topics_; }
 
   void select(const std::vector<std::size_t>& topics) override {
@@ -94,7 +95,8 @@ class McapReader final : public BagReader {
     if (fc.u8("opcode") != kFooter || fc.u64("Footer length") != 20)
       bagFailAt(path(), footer_at_, "no Footer record before the trailing magic");
     const Footer footer = parseFooter(fc);
-    if (footer.summary_start == 0 || !readSummary(footer)) scanLinear();
+    indexed_ = footer.summary_start != 0 && readSummary(footer);
+    if (!indexed_) scanLinear();
   }
 
   std::size_t topicFor(const Channel& ch, const std::map<std::uint16_t, Schema>& schemas, std::uint64_t off) {
@@ -346,6 +348,7 @@ class McapReader final : public BagReader {
   std::unique_ptr<ByteSource> src_;
   ReadLimits limits_;
   std::uint64_t data_start_ = 0, footer_at_ = 0;
+  bool indexed_ = false;
   std::vector<TopicInfo> topics_;
   std::map<std::uint16_t, std::size_t> channel_topic_;
   std::map<std::uint16_t, Schema> schemas_;

@@ -4,15 +4,15 @@
 
 namespace rigcal::bag::mcap {
 
-bool knownOrPrivate(std::uint8_t op) { return (op >= kHeader && op <= kSummaryOffset) || op >= 0x80; }
+bool knownOrPrivate(std::uint8_t op) { return (op >= kHeader && op <= kDataEnd) || op >= 0x80; }
 
 std::string opcodeName(std::uint8_t op) {
   static const char* names[] = {"", "Header", "Footer", "Schema", "Channel", "Message", "Chunk",
-                                "MessageIndex", "ChunkIndex", "Attachment", "Metadata", "DataEnd",
-                                "AttachmentIndex", "MetadataIndex", "Statistics", "SummaryOffset"};
+                                "MessageIndex", "ChunkIndex", "Attachment", "AttachmentIndex", "Statistics",
+                                "Metadata", "MetadataIndex", "SummaryOffset", "DataEnd"};
   char hex[8];
   std::snprintf(hex, sizeof hex, "0x%02X", op);
-  if (op >= kHeader && op <= kSummaryOffset) return std::string(names[op]) + " (" + hex + ")";
+  if (op >= kHeader && op <= kDataEnd) return std::string(names[op]) + " (" + hex + ")";
   return std::string(op >= 0x80 ? "private record " : "unknown opcode ") + hex;
 }
 

@@ -21,12 +21,12 @@ inline constexpr std::uint64_t kFooterRecord = kRecordHeader + 20;
 
 enum Opcode : std::uint8_t {
   kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
-  kMessageIndex = 0x07, kChunkIndex = 0x08, kAttachment = 0x09, kMetadata = 0x0A, kDataEnd = 0x0B,
-  kAttachmentIndex = 0x0C, kMetadataIndex = 0x0D, kStatistics = 0x0E, kSummaryOffset = 0x0F,
+  kMessageIndex = 0x07, kChunkIndex = 0x08, kAttachment = 0x09, kAttachmentIndex = 0x0A, kStatistics = 0x0B,
+  kMetadata = 0x0C, kMetadataIndex = 0x0D, kSummaryOffset = 0x0E, kDataEnd = 0x0F,
 };
 
 /// True for the opcodes of major version 0 (0x01-0x0F) and the private range (0x80-0xFF).
-bool knownOrPrivate(std::uint8_t op);
+bool knownOrPrivate(std::uint8_t op);  // the opcode table: spec section "Records"
 std::string opcodeName(std::uint8_t op);
 
 struct Schema {

@@ -34,6 +34,11 @@ class MergedReader final : public BagReader {
   }
   const std::string& path() const override { return name_; }
   std::string formatName() const override { return "merged"; }
+  bool indexed() const override {
+    for (const auto& r : readers_)
+      if (!r->indexed()) return false;
+    return true;
+  }
   const std::vector<TopicInfo>& topics() const override { return topics_; }
 
   void select(const std::vector<std::size_t>& topics) override {

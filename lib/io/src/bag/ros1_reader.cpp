@@ -87,6 +87,7 @@ class Ros1Reader final : public BagReader {
   Ros1Reader(std::unique_ptr<ByteSource> src, const ReadLimits& limits) : src_(std::move(src)), limits_(limits) { open(); }
   const std::string& path() const override { return src_->name(); }
   std::string formatName() const override { return "ros1"; }
+  bool indexed() const override { return indexed_; }
   const std::vector<TopicInfo>& topics() const override { return topics_; }
 
   void select(const std::vector<std::size_t>& topics) override {
@@ -144,6 +145,7 @@ class Ros1Reader final : public BagReader {
         bagFailAt(path(), first, "bag header index_pos " + std::to_string(index_pos) + " lies outside the file (" +
                                      std::to_string(size) + " bytes): truncated file?");
       readIndex(index_pos);
+      indexed_ = true;
     } else {
       scanLinear(first + hdr_len, size);
     }
@@ -280,6 +282,7 @@ class Ros1Reader final : public BagReader {
 
   std::unique_ptr<ByteSource> src_;
   ReadLimits limits_;
+  bool indexed_ = false;
   std::vector<TopicInfo> topics_;
   std::map<std::uint32_t, std::size_t> conn_topic_;
   std::vector<Block> blocks_;

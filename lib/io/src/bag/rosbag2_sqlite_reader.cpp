@@ -64,6 +64,7 @@ class SqliteReader final : public BagReader {
 
   const std::string& path() const override { return path_; }
   std::string formatName() const override { return "rosbag2-sqlite"; }
+  bool indexed() const override { return true; }
   const std::vector<TopicInfo>& topics() const override { return topics_; }
 
   void select(const std::vector<std::size_t>& topics) override {

@@ -61,6 +61,9 @@ class BagReader {
   virtual const std::string& path() const = 0;
   /// "mcap", "rosbag2-sqlite", "ros1" or "merged".
   virtual std::string formatName() const = 0;
+  /// True when opened from the file's index (MCAP summary, ROS 1 index section, SQLite); false
+  /// when the file had none and was scanned once at open.
+  virtual bool indexed() const = 0;
   /// Every topic of the bag, in a stable order.
   virtual const std::vector<TopicInfo>& topics() const = 0;
   /// Restricts next() to these topics (indices into topics()) and rewinds to the first message.

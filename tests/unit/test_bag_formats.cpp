@@ -1,0 +1,179 @@
+// Every container, compression and message layout of tests/fixtures/write_bags.py (written by the
+// `mcap` and `rosbags` Python packages) decodes to exactly the values the writer recorded: topic
+// list, types and counts; scans in log-time order; stamps, points, intensities and per-point times
+// bit for bit (and the per-point times within 2 us of the simulated ones they encode).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+
+#include "io/error.h"
+#include "rigcal/io/bag/bag_reader.h"
+#include "rigcal/io/bag/bag_scans.h"
+#include "support/bag_fixtures.h"
+
+using namespace rigcal;
+using rigcal::test::ExpectedBag;
+
+namespace {
+
+struct Case {
+  friend std::ostream& operator<<(std::ostream& os, const Case& c) { return os << c.file; }
+  const char* file;
+  const char* format;
+  const char* encoding;
+  bool indexed;  ///< the reader opens it from its index (else: one linear scan)
+};
+
+const Case kCases[] = {
+    {"cdr_zstd.mcap", "mcap", "cdr", true},
+    {"cdr_lz4.mcap", "mcap", "cdr", true},
+    {"cdr_none.mcap", "mcap", "cdr", true},
+    {"cdr_zstd_nosummary.mcap", "mcap", "cdr", false},
+    {"cdr_lz4_nosummary.mcap", "mcap", "cdr", false},
+    {"cdr_small_chunks.mcap", "mcap", "cdr", true},
+    {"cdr_unchunked.mcap", "mcap", "cdr", false},
+    {"cdr_bigendian.mcap", "mcap", "cdr", true},
+    {"cdr_shuffled.mcap", "mcap", "cdr", true},
+    {"ros1_lz4.mcap", "mcap", "ros1", true},
+    {"rosbag2_sqlite", "rosbag2-sqlite", "cdr", true},
+    {"rosbag2_sqlite/rosbag2_sqlite.db3", "rosbag2-sqlite", "cdr", true},
+    {"rosbag2_mcap", "mcap", "cdr", true},
+    {"plain.bag", "ros1", "ros1", true},
+    {"bz2.bag", "ros1", "ros1", true},
+    {"lz4.bag", "ros1", "ros1", true},
+};
+
+std::string ros2Type(std::string t) {
+  if (t.find("/msg/") == std::string::npos) t.insert(t.find('/'), "/msg");
+  return t;
+}
+
+class BagFormats : public ::testing::TestWithParam<Case> {
+ protected:
+  void SetUp() override {
+    dir_ = rigcal::test::bagFixtureDir();
+    ASSERT_FALSE(dir_.empty());
+    expected_ = rigcal::test::readExpected(dir_);
+    ASSERT_EQ(expected_.topics.size(), 7u);
+    ASSERT_EQ(expected_.messages.size(), 21u);
+  }
+  std::string path() const { return dir_ + "/" + GetParam().file; }
+  std::string dir_;
+  ExpectedBag expected_;
+};
+
+}  // namespace
+
+TEST_P(BagFormats, TopicsTypesAndCounts) {
+  const auto bag = bag::openBag(path());
+  EXPECT_EQ(bag->formatName(), GetParam().format);
+  EXPECT_EQ(bag->indexed(), GetParam().indexed);
+  ASSERT_EQ(bag->topics().size(), expected_.topics.size());
+  for (const auto& t : bag->topics()) {
+    ASSERT_TRUE(expected_.topics.count(t.name)) << t.name;
+    EXPECT_EQ(ros2Type(t.type), expected_.topics[t.name].first) << t.name;
+    EXPECT_EQ(t.message_count, expected_.topics[t.name].second) << t.name;
+    EXPECT_EQ(t.encoding, GetParam().encoding) << t.name;
+  }
+}
+
+TEST_P(BagFormats, ScansDecodeExactlyInLogTimeOrder) {
+  std::vector<bag::LidarTopic> lidars;
+  for (const auto& [name, info] : expected_.topics) lidars.push_back({name, {}});
+  bag::BagScanStream stream({path()}, lidars);
+  // Expected messages per topic in write order; log-time order across topics.
+  std::map<std::string, std::vector<const rigcal::test::ExpectedMessage*>> want;
+  for (const auto& m : expected_.messages) want[m.topic].push_back(&m);
+  for (auto& [t, v] : want)
+    std::stable_sort(v.begin(), v.end(), [](auto* a, auto* b) { return a->log_time_ns < b->log_time_ns; });
+  std::map<std::string, std::size_t> seen;
+  std::int64_t last_stamp = 0;
+  std::size_t lidar = 0, total = 0;
+  Scan scan;
+  while (stream.next(lidar, scan)) {
+    const std::string& topic = lidars.at(lidar).topic;
+    const std::size_t k = seen[topic]++;
+    ASSERT_LT(k, want[topic].size()) << topic;
+    const auto& m = *want[topic][k];
+    EXPECT_EQ(scan.stamp_ns, m.stamp_ns) << topic;
+    // The writer's log time is stamp + 5 ms for every message, so stamps follow log-time order.
+    EXPECT_GE(scan.stamp_ns, last_stamp) << topic << " message " << k << " out of log-time order";
+    last_stamp = scan.stamp_ns;
+    ASSERT_EQ(scan.size(), m.points.size()) << topic << " message " << k;
+    ASSERT_EQ(scan.intensity.size(), scan.size());
+    ASSERT_EQ(scan.time_s.size(), scan.size());
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+      const auto& p = m.points[i];
+      const auto c = static_cast<Eigen::Index>(i);
+      ASSERT_EQ(scan.points(0, c), static_cast<float>(p.x)) << topic << " point " << i;
+      ASSERT_EQ(scan.points(1, c), static_cast<float>(p.y)) << topic << " point " << i;
+      ASSERT_EQ(scan.points(2, c), static_cast<float>(p.z)) << topic << " point " << i;
+      ASSERT_EQ(scan.intensity[i], static_cast<float>(p.intensity)) << topic << " point " << i;
+      ASSERT_EQ(scan.time_s[i], static_cast<float>(p.time_s)) << topic << " point " << i;
+      ASSERT_NEAR(scan.time_s[i], p.true_time_s, 2e-6) << topic << " point " << i;
+    }
+    ++total;
+  }
+  EXPECT_EQ(total, expected_.messages.size());
+}
+
+TEST_P(BagFormats, SelectingOneTopicReturnsOnlyItsMessages) {
+  const auto bag = bag::openBag(path());
+  const std::size_t t = bag->topicIndex("/ouster/points");
+  bag->select({t});
+  bag::BagMessage m;
+  std::size_t n = 0;
+  std::int64_t last = 0;
+  while (bag->next(m)) {
+    EXPECT_EQ(m.topic, t);
+    EXPECT_GE(m.log_time_ns, last);
+    last = m.log_time_ns;
+    ++n;
+  }
+  EXPECT_EQ(n, 3u);
+  // select() rewinds.
+  bag->select({t});
+  EXPECT_TRUE(bag->next(m));
+}
+
+INSTANTIATE_TEST_SUITE_P(AllFixtures, BagFormats, ::testing::ValuesIn(kCases), [](const auto& info) {
+  std::string s = info.param.file;
+  for (char& c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return s;
+});
+
+TEST(BagMerge, TwoBagsOfOneRecordingMergeInLogTimeOrder) {
+  const std::string dir = rigcal::test::bagFixtureDir();
+  ASSERT_FALSE(dir.empty());
+  const auto bag = bag::openBags({dir + "/cdr_zstd.mcap", dir + "/rosbag2_sqlite"});
+  EXPECT_EQ(bag->formatName(), "merged");
+  ASSERT_EQ(bag->topics().size(), 7u);
+  for (const auto& t : bag->topics()) EXPECT_EQ(t.message_count, 6u) << t.name;
+  std::vector<std::size_t> all(bag->topics().size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  bag->select(all);
+  bag::BagMessage m;
+  std::int64_t last = 0;
+  std::size_t n = 0;
+  while (bag->next(m)) {
+    EXPECT_GE(m.log_time_ns, last);
+    last = m.log_time_ns;
+    ++n;
+  }
+  EXPECT_EQ(n, 42u);
+}
+
+TEST(BagMerge, RosOneAndRosTwoTypesOfOneTopicDisagree) {
+  const std::string dir = rigcal::test::bagFixtureDir();
+  ASSERT_FALSE(dir.empty());
+  try {
+    bag::openBags({dir + "/cdr_zstd.mcap", dir + "/plain.bag"});
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kData);
+    EXPECT_NE(std::string(e.what()).find("plain.bag"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("in an earlier bag"), std::string::npos) << e.what();
+  }
+}
