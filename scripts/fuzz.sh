@@ -3,7 +3,7 @@
 # build-fuzz and runs each one, from the committed seeds (tests/fuzz/corpus/<kind>) plus a working
 # corpus kept in build-fuzz/corpus/<target>.
 #
-#   scripts/fuzz.sh                    smoke: 60 s in total, split evenly over the targets (CI)
+#   scripts/fuzz.sh                    smoke: 75 s in total, split evenly over the targets (CI)
 #   scripts/fuzz.sh --seconds 600      600 s in total
 #   scripts/fuzz.sh --runs 1000000     10^6 executions per target (the documented full run)
 #   scripts/fuzz.sh --target fuzz_config --runs 100000
@@ -13,7 +13,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-seconds=60
+seconds=75
 runs=""
 only=""
 jobs_build=$(nproc)
@@ -41,8 +41,9 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=cl
   { cat "$build/configure.log"; exit 1; }
 cmake --build "$build" --target fuzz_targets --parallel "$jobs_build"
 
-declare -A seeds=([fuzz_pcd_header]=pcd [fuzz_ply_header]=ply [fuzz_config]=config)
-targets=(fuzz_pcd_header fuzz_ply_header fuzz_config)
+declare -A seeds=([fuzz_pcd_header]=pcd [fuzz_ply_header]=ply [fuzz_config]=config
+                  [fuzz_mcap_records]=mcap [fuzz_pointcloud2_cdr]=pointcloud2_cdr)
+targets=(fuzz_pcd_header fuzz_ply_header fuzz_config fuzz_mcap_records fuzz_pointcloud2_cdr)
 [ -n "$only" ] && targets=("$only")
 per_target=$(( seconds / ${#targets[@]} ))
 [ "$per_target" -lt 1 ] && per_target=1

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's test command (and CI's, through .ci/run): build, then run every test except those
-# labelled slow, then the 60 s fuzz smoke. `scripts/test.sh --all` also runs the slow ones (Monte Carlo,
+# labelled slow, then the 75 s fuzz smoke. `scripts/test.sh --all` also runs the slow ones (Monte Carlo,
 # large benchmarks).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,5 +12,5 @@ if [ "${1:-}" = "--all" ]; then
 else
   ctest --test-dir build --output-on-failure --timeout 600 -LE slow
 fi
-# Fuzz smoke (docs/reliability.md): the three libFuzzer targets, 60 s in total, in build-fuzz.
+# Fuzz smoke (docs/reliability.md): the five libFuzzer targets, 75 s in total, in build-fuzz.
 bash scripts/fuzz.sh

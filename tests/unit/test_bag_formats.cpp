@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <map>
 
 #include "io/error.h"
 #include "rigcal/io/bag/bag_reader.h"
 #include "rigcal/io/bag/bag_scans.h"
+#include "rigcal/io/bag/scan_decoder.h"
 #include "support/bag_fixtures.h"
 
 using namespace rigcal;
@@ -176,4 +178,35 @@ TEST(BagMerge, RosOneAndRosTwoTypesOfOneTopicDisagree) {
     EXPECT_NE(std::string(e.what()).find("plain.bag"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("in an earlier bag"), std::string::npos) << e.what();
   }
+}
+
+// The fuzz seeds (tests/fuzz/corpus/{mcap,pointcloud2_cdr}, written by write_bags.py --seeds) are
+// valid inputs, so fuzzing starts deep inside the readers.
+TEST(BagFuzzSeeds, SeedsAreValidBagsAndClouds) {
+  namespace fs = std::filesystem;
+  const fs::path corpus = fs::path(RIGCAL_SOURCE_DIR) / "tests" / "fuzz" / "corpus";
+  std::size_t bags = 0, clouds = 0;
+  for (const auto& e : fs::directory_iterator(corpus / "mcap")) {
+    const auto bag = bag::openBagBytes(rigcal::test::fileBytes(e.path().string()), e.path().string());
+    std::vector<std::size_t> all(bag->topics().size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    bag->select(all);
+    bag::BagMessage m;
+    std::size_t n = 0;
+    while (bag->next(m)) {
+      EXPECT_EQ(bag::decodePointCloud2(m.data, bag::MessageEncoding::kCdr, m.origin).size() > 0, true) << e.path();
+      ++n;
+    }
+    EXPECT_GE(n, 1u) << e.path();
+    ++bags;
+  }
+  for (const auto& e : fs::directory_iterator(corpus / "pointcloud2_cdr")) {
+    const std::string b = rigcal::test::fileBytes(e.path().string());
+    const Scan s = bag::decodePointCloud2(std::string_view(b).substr(1), bag::MessageEncoding::kCdr,
+                                          bag::ByteOrigin{e.path().string(), 1, -1, -1});
+    EXPECT_GE(s.size(), 7u) << e.path();
+    ++clouds;
+  }
+  EXPECT_EQ(bags, 5u);
+  EXPECT_EQ(clouds, 12u);
 }
