@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # The README's test command (and CI's, through .ci/run): build, then run every test except those
-# labelled slow, then the 60 s fuzz smoke. `scripts/test.sh --all` also runs the slow ones (Monte Carlo,
+# labelled slow, then the 75 s fuzz smoke. `scripts/test.sh --all` also runs the slow ones (Monte Carlo,
 # large benchmarks).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
+# The bag tests write their fixtures with pinned Python packages (mcap, rosbags).
+bash scripts/install-test-deps.sh
 if [ "${1:-}" = "--all" ]; then
   ctest --test-dir build --output-on-failure --timeout 3000
 else
   ctest --test-dir build --output-on-failure --timeout 600 -LE slow
 fi
-# Fuzz smoke (docs/reliability.md): the three libFuzzer targets, 60 s in total, in build-fuzz.
+# Fuzz smoke (docs/reliability.md): the five libFuzzer targets, 75 s in total, in build-fuzz.
 bash scripts/fuzz.sh

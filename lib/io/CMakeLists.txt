@@ -5,4 +5,12 @@ rigcal_library(io DEPS rigcal::core
   PRIVATE_DEPS ${PCL_LIBRARIES} yaml-cpp ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(rigcal_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(rigcal_io PRIVATE ${PCL_DEFINITIONS})
+# ROS bag readers (lib/io/src/bag, docs/input-formats.md "ROS bags"): the decompressors and SQLite
+# stay PRIVATE (rigcalConfig.cmake finds them again for consumers of the static library).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(RIGCAL_ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(RIGCAL_LZ4 REQUIRED IMPORTED_TARGET liblz4)
+find_package(BZip2 REQUIRED)
+find_package(SQLite3 REQUIRED)
+target_link_libraries(rigcal_io PRIVATE PkgConfig::RIGCAL_ZSTD PkgConfig::RIGCAL_LZ4 BZip2::BZip2 SQLite::SQLite3)
 rigcal_install_library(io)
