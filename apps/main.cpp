@@ -19,6 +19,7 @@ Command registerReport(CLI::App& parent);
 Command registerRegress(CLI::App& parent);
 Command registerBench(CLI::App& parent);
 Command registerCheck(CLI::App& parent);
+Command registerExtract(CLI::App& parent);
 
 namespace {
 volatile std::sig_atomic_t g_interrupted = 0;
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
   commands.push_back(rigcal::app::registerRegress(app));
   commands.push_back(rigcal::app::registerBench(app));
   commands.push_back(rigcal::app::registerCheck(app));
+  commands.push_back(rigcal::app::registerExtract(app));
 
   try {
     app.parse(argc, argv);

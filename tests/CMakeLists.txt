@@ -58,7 +58,6 @@ endif()
 
 # The library as others use it (docs/architecture.md): the layering script, a find_package consumer
 # against a `cmake --install` prefix in the build tree, the Debian package, the Python module.
-find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME layering.includes_follow_declared_dependencies
          COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check-layering.py ${PROJECT_SOURCE_DIR})
 add_test(NAME package.find_package_consumer_calibrates

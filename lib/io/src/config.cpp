@@ -41,6 +41,14 @@ std::string describe(const YAML::Node& n) {
   return "'" + n.Scalar() + "'";
 }
 
+// A ROS bag by its name: .mcap, .db3, .bag, or a rosbag2 folder (one holding metadata.yaml).
+bool isBagPath(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".mcap" || ext == ".db3" || ext == ".bag") return true;
+  std::error_code ec;
+  return std::filesystem::is_regular_file(std::filesystem::path(path) / "metadata.yaml", ec);
+}
+
 class MapReader {
  public:
   MapReader(const YAML::Node& node, std::string path, const std::string& file)
@@ -155,7 +163,8 @@ class MapReader {
 bool isAuto(const YAML::Node& n) { return n.IsScalar() && n.Scalar() == "auto"; }
 
 void bindLidar(MapReader& r, LidarSettings& l) {
-  r.known({"initial_extrinsic", "noise", "min_range_m", "max_range_m"});
+  r.known({"initial_extrinsic", "noise", "min_range_m", "max_range_m", "topic"});
+  r.text("topic", l.topic);
   if (r.has("initial_extrinsic")) {
     const YAML::Node n = r.take("initial_extrinsic");
     if (isAuto(n)) {
@@ -240,13 +249,36 @@ Config bindConfig(const YAML::Node& root, const std::string& file, const std::st
   c.source_path = file;
   MapReader r(root, "", file);
   if (root.IsNull()) r.fail(root, "empty config: expected at least data, base_lidar and lidars");
-  r.known({"data", "base_lidar", "lidars", "capture", "keyframes", "threads"});
+  r.known({"data", "base_lidar", "lidars", "capture", "keyframes", "threads", "poses"});
 
+  // `data`: a sweep directory, or one ROS bag (.mcap, .db3, .bag, a rosbag2 folder) or a list of them.
   const YAML::Node data = r.require("data");
-  if (!data.IsScalar() || data.Scalar().empty()) r.fail(data, "expected a folder path, found " + describe(data), "data");
-  std::filesystem::path dir(data.Scalar());
-  if (dir.is_relative()) dir = std::filesystem::path(base_dir) / dir;
-  c.data_dir = dir.lexically_normal().string();
+  const auto resolve = [&](const std::string& p) {
+    std::filesystem::path path(p);
+    if (path.is_relative()) path = std::filesystem::path(base_dir) / path;
+    return path.lexically_normal().string();
+  };
+  if (data.IsSequence() && data.size() > 0) {
+    for (const auto& item : data) {
+      if (!item.IsScalar() || item.Scalar().empty() || !isBagPath(resolve(item.Scalar())))
+        r.fail(item, "expected a ROS bag (.mcap, .db3, .bag or a rosbag2 folder), found " + describe(item), "data");
+      c.bags.push_back(resolve(item.Scalar()));
+    }
+    c.data_dir = std::filesystem::path(c.bags.front()).parent_path().string();
+  } else {
+    if (!data.IsScalar() || data.Scalar().empty())
+      r.fail(data, "expected a folder path or a ROS bag, found " + describe(data), "data");
+    c.data_dir = resolve(data.Scalar());
+    if (isBagPath(c.data_dir)) {
+      c.bags.push_back(c.data_dir);
+      c.data_dir = std::filesystem::path(c.data_dir).parent_path().string();
+    }
+  }
+  if (r.has("poses")) {
+    std::string poses;
+    r.text("poses", poses);
+    c.poses_path = resolve(poses);
+  }
 
   const YAML::Node base = r.require("base_lidar");
   if (!base.IsScalar()) r.fail(base, "expected a lidar name, found " + describe(base), "base_lidar");
@@ -261,6 +293,11 @@ Config bindConfig(const YAML::Node& root, const std::string& file, const std::st
     if (c.lidar(l.name)) r.fail(kv.first, "duplicate key", "lidars." + l.name);
     MapReader lr(kv.second, "lidars." + l.name, file);
     bindLidar(lr, l);
+    if (c.bags.empty() && !l.topic.empty())
+      lr.fail(lr.constNode()["topic"], "a topic names the lidar's messages in a ROS bag, but `data` is a sweep directory",
+              "topic");
+    if (!c.bags.empty() && l.topic.empty())
+      lr.fail(kv.second, "required key 'topic' is missing: `data` is a ROS bag, name the lidar's PointCloud2 / CustomMsg topic");
     c.lidars.push_back(l);
   }
   const LidarSettings* b = c.lidar(c.base_lidar);
@@ -340,7 +377,14 @@ Config loadConfig(const std::string& path) {
 
 std::string dumpConfig(const Config& c) {
   std::ostringstream o;
-  o << "data: " << c.data_dir << "\nbase_lidar: " << c.base_lidar << "\nlidars:\n";
+  if (c.bags.empty()) {
+    o << "data: " << c.data_dir << "\n";
+  } else {
+    o << "data:\n";
+    for (const auto& b : c.bags) o << "  - " << b << "\n";
+  }
+  if (!c.poses_path.empty()) o << "poses: " << c.poses_path << "\n";
+  o << "base_lidar: " << c.base_lidar << "\nlidars:\n";
   for (const auto& l : c.lidars) {
     o << "  " << l.name << ":\n    initial_extrinsic: ";
     if (l.initial_extrinsic)
@@ -355,6 +399,7 @@ std::string dumpConfig(const Config& c) {
     else
       o << "auto\n";
     o << "    min_range_m: " << num(l.min_range_m) << "\n    max_range_m: " << num(l.max_range_m) << "\n";
+    if (!l.topic.empty()) o << "    topic: " << l.topic << "\n";
   }
   const char* unit = c.capture.time_unit_s == 1e-3 ? "ms" : c.capture.time_unit_s == 1e-6 ? "us"
                      : c.capture.time_unit_s == 1e-9 ? "ns" : "s";

@@ -1,5 +1,8 @@
 #include "rigcal/io/sweep_dir.h"
 
+#include "rigcal/io/point_file.h"
+#include "rigcal/io/tum_poses.h"
+
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
@@ -111,6 +114,28 @@ SweepListing listSweepDirectory(const std::string& root, const std::vector<std::
   if (fs::exists(poses, pec)) out.poses_path = poses.string();
   std::sort(out.ignored.begin(), out.ignored.end());
   return out;
+}
+
+std::vector<std::string> writeSweepDirectory(const Capture& capture, const std::string& root) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> written;
+  std::error_code ec;
+  for (const LidarRecording& l : capture.lidars) {
+    const fs::path dir = fs::path(root) / l.name;
+    fs::create_directories(dir, ec);
+    if (ec) throw Error(ErrorKind::kData, dir.string(), "cannot create: " + ec.message());
+    for (const Scan& scan : l.scans) {
+      const std::string path = (dir / (std::to_string(scan.stamp_ns) + ".pcd")).string();
+      writePcd(path, scan, PcdEncoding::kBinary);
+      written.push_back(path);
+    }
+  }
+  if (!capture.base_poses.empty()) {
+    const std::string path = (fs::path(root) / "poses.txt").string();
+    writeTumPoses(path, capture.base_poses);
+    written.push_back(path);
+  }
+  return written;
 }
 
 }  // namespace rigcal

@@ -35,6 +35,8 @@ struct LidarSettings {
   std::optional<LidarNoiseSettings> noise;
   double min_range_m = 0.3;    ///< points nearer are dropped (rig self-hits) [m]
   double max_range_m = 200.0;  ///< points farther are dropped [m]
+  /// Key `topic`: the lidar's PointCloud2 / livox CustomMsg topic when `data` is a ROS bag.
+  std::string topic;
 };
 
 struct CaptureSettings {
@@ -48,7 +50,13 @@ struct CaptureSettings {
 
 struct Config {
   std::string source_path;   ///< the config file read ("" for a default-constructed config)
-  std::string data_dir;      ///< key `data`, resolved against the config file's folder
+  std::string data_dir;      ///< key `data` (a sweep directory), resolved against the config file's folder;
+                             ///< for ROS bags the folder of the first bag
+  /// Key `data` as one ROS bag or a list of them (.mcap, .db3, .bag, rosbag2 folders), resolved;
+  /// empty for a sweep directory.
+  std::vector<std::string> bags;
+  /// Key `poses`: a TUM file of initial base poses; "" = the sweep directory's poses.txt if any.
+  std::string poses_path;
   std::string base_lidar;    ///< key `base_lidar`
   std::vector<LidarSettings> lidars;  ///< key `lidars`, in file order
   CaptureSettings capture;

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "rigcal/core/capture.h"
+
 namespace rigcal {
 
 struct SweepFile {
@@ -37,5 +39,11 @@ SweepListing listSweepDirectory(const std::string& root, const std::vector<std::
 /// The stamp of a scan file name "<digits>.<ext>", or false when the stem is not all digits (or
 /// does not fit in int64).
 bool parseStampFileName(const std::string& file_name, std::int64_t* stamp_ns);
+
+/// Writes a capture as a sweep directory into `root` (created; must not hold scans already):
+/// `<root>/<lidar>/<stamp_ns>.pcd` (binary, with intensity and per-point time where the scans have
+/// them) for every scan, and `<root>/poses.txt` of capture.base_poses when there are any. Returns
+/// the files written. Throws rigcal::Error (kData) naming the file that cannot be written.
+std::vector<std::string> writeSweepDirectory(const Capture& capture, const std::string& root);
 
 }  // namespace rigcal
