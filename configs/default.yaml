@@ -3,9 +3,13 @@
 # ("config.yaml:12: lidars.left.initial_extrinsc: unknown key (did you mean 'initial_extrinsic'?)").
 # Units: metres, degrees (human-facing angles), seconds. Reference: docs/config.md.
 
-# Sweep directory (required): one folder per lidar, one scan per file named <stamp_ns>.pcd|.ply|.bin,
-# optional poses.txt (TUM). A relative path is relative to this file's folder.
+# The recording (required): a sweep directory (one folder per lidar, one scan per file named
+# <stamp_ns>.pcd|.ply|.bin, optional poses.txt), or a ROS bag (.mcap, .db3, .bag, a rosbag2 folder) or
+# a list of bags of one recording, each lidar then naming its `topic`. Relative to this file's folder.
 data: sweep/
+
+# Initial base poses T_W_B as a TUM file; "" (default) = the sweep directory's poses.txt if present.
+poses: ""
 
 # Name of the base lidar (required): the frame B every extrinsic T_B_L is expressed in.
 base_lidar: top
@@ -25,6 +29,9 @@ lidars:
     # (m, default 200) are dropped.
     min_range_m: 0.3
     max_range_m: 200.0
+    # The lidar's PointCloud2 / livox CustomMsg topic when `data` is a ROS bag ("" default; required
+    # then, and an error with a sweep directory).
+    topic: ""
   left:
     initial_extrinsic: {translation_m: [0.0, 0.6, -0.35], rpy_deg: [0.0, 0.0, 90.0]}
   right:

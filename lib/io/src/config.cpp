@@ -277,7 +277,7 @@ Config bindConfig(const YAML::Node& root, const std::string& file, const std::st
   if (r.has("poses")) {
     std::string poses;
     r.text("poses", poses);
-    c.poses_path = resolve(poses);
+    if (!poses.empty()) c.poses_path = resolve(poses);
   }
 
   const YAML::Node base = r.require("base_lidar");
