@@ -6,7 +6,8 @@ include(GoogleTest)
 set(RIGCAL_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "shared real point clouds")
 
 add_library(rigcal_test_support INTERFACE)
-target_include_directories(rigcal_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+# White-box tests also see io's private headers (report_internal.h, results_tree_internal.h).
+target_include_directories(rigcal_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/lib/io/src)
 target_compile_definitions(rigcal_test_support INTERFACE
   RIGCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RIGCAL_SHARED_DATA_DIR="${RIGCAL_SHARED_DATA_DIR}"
