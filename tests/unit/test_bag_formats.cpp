@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <map>
 
@@ -209,4 +210,25 @@ TEST(BagFuzzSeeds, SeedsAreValidBagsAndClouds) {
   }
   EXPECT_EQ(bags, 5u);
   EXPECT_EQ(clouds, 12u);
+}
+
+// Inputs that once hung or crashed a bag fuzz target (tests/fuzz/corpus/bag_regressions; the first
+// byte is the fuzz target's option byte) now decode or give a rigcal::Error, promptly.
+TEST(BagFuzzSeeds, RegressionInputsDecodeOrFail) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(RIGCAL_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "bag_regressions";
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string b = rigcal::test::fileBytes(e.path().string());
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      const Scan s = bag::decodePointCloud2(std::string_view(b).substr(1), bag::MessageEncoding::kCdr,
+                                            bag::ByteOrigin{e.path().string(), 1, -1, -1});
+      EXPECT_EQ(s.size(), 0u) << e.path();  // width 0: an empty cloud
+    } catch (const Error&) {
+    }
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0) << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 1u);
 }

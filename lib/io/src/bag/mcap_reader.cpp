@@ -309,10 +309,27 @@ class McapReader final : public BagReader {
     if (b.is_chunk) {
       const auto [op, len] = recordHeader(b.offset, footer_at_);
       if (op != kChunk) bagFailAt(path(), b.offset, "the ChunkIndex points at " + opcodeName(op) + ", not a Chunk");
-      std::string raw;
-      const std::string_view rec = readAt(b.offset, kRecordHeader + len, raw, "Chunk");
-      decodeChunk(rec, b.offset, *buffer);
-      records = *buffer;
+      auto raw = std::make_shared<std::string>();
+      std::string_view rec = readAt(b.offset, kRecordHeader + len, *raw, "Chunk");
+      if (rec.data() != raw->data()) raw->assign(rec.data(), rec.size());
+      rec = *raw;
+      Cursor hc(rec.substr(kRecordHeader), at(b.offset + kRecordHeader));
+      const ChunkHeader h = parseChunk(hc);
+      if (h.compression.empty() && h.uncompressed_crc == 0 && h.records.size() == h.uncompressed_size) {
+        records = h.records;  // uncompressed, no CRC: the messages are views into the record
+        buffer = raw;
+      } else if (h.compression.empty()) {
+        if (h.records.size() != h.uncompressed_size) decodeChunk(rec, b.offset, *buffer);  // names the size mismatch
+        const std::uint32_t crc = crc32(h.records);
+        if (crc != h.uncompressed_crc)
+          bagFailAt(path(), b.offset, "bad CRC: chunk records CRC is " + std::to_string(crc) + ", the Chunk says " +
+                                          std::to_string(h.uncompressed_crc));
+        records = h.records;
+        buffer = raw;
+      } else {
+        decodeChunk(rec, b.offset, *buffer);
+        records = *buffer;
+      }
       origin = ByteOrigin{path(), 0, static_cast<std::int64_t>(b.offset)};
     } else {
       const std::string_view v = readAt(b.offset, b.length, *buffer, "Message records");

@@ -156,6 +156,7 @@ Scan decodePointCloud2(std::string_view data, MessageEncoding enc, const ByteOri
   const double stamp_sec = static_cast<double>(scan.stamp_ns / 1000000000);
   const double stamp_frac = static_cast<double>(scan.stamp_ns % 1000000000) * 1e-9;
 
+  if (width == 0 || height == 0) return scan;  // empty (row_step may be 0: no row loop over height)
   const std::size_t n = static_cast<std::size_t>(height) * width;
   scan.points.resize(3, static_cast<Eigen::Index>(n));
   if (fi) scan.intensity.reserve(n);
