@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
+#include <fstream>
 #include <filesystem>
 #include <map>
 
@@ -81,10 +83,14 @@ TEST_P(BagFormats, TopicsTypesAndCounts) {
   }
 }
 
-TEST_P(BagFormats, ScansDecodeExactlyInLogTimeOrder) {
+namespace {
+
+/// Every scan of every topic of `path` equals what write_bags.py recorded, in log-time order.
+void expectScansAsWritten(const std::string& path, const ExpectedBag& expected_) {
+
   std::vector<bag::LidarTopic> lidars;
   for (const auto& [name, info] : expected_.topics) lidars.push_back({name, {}});
-  bag::BagScanStream stream({path()}, lidars);
+  bag::BagScanStream stream({path}, lidars);
   // Expected messages per topic in write order; log-time order across topics.
   std::map<std::string, std::vector<const rigcal::test::ExpectedMessage*>> want;
   for (const auto& m : expected_.messages) want[m.topic].push_back(&m);
@@ -121,6 +127,10 @@ TEST_P(BagFormats, ScansDecodeExactlyInLogTimeOrder) {
   EXPECT_EQ(total, expected_.messages.size());
 }
 
+}  // namespace
+
+TEST_P(BagFormats, ScansDecodeExactlyInLogTimeOrder) { expectScansAsWritten(path(), expected_); }
+
 TEST_P(BagFormats, SelectingOneTopicReturnsOnlyItsMessages) {
   const auto bag = bag::openBag(path());
   const std::size_t t = bag->topicIndex("/ouster/points");
@@ -138,6 +148,26 @@ TEST_P(BagFormats, SelectingOneTopicReturnsOnlyItsMessages) {
   // select() rewinds.
   bag->select({t});
   EXPECT_TRUE(bag->next(m));
+}
+
+// A ROS 1 bag whose recorder died before writing the index (index_pos 0, no index section) is
+// scanned once and reads the same.
+TEST_F(BagFormats, Ros1BagWithoutIndexIsScanned) {
+  std::string b = rigcal::test::fileBytes(dir_ + "/plain.bag");
+  const std::size_t field = b.find("index_pos=");
+  ASSERT_NE(field, std::string::npos);
+  std::uint64_t index_pos = 0;
+  std::memcpy(&index_pos, &b[field + 10], 8);
+  ASSERT_GT(index_pos, 0u);
+  ASSERT_LT(index_pos, b.size());
+  b.resize(index_pos);
+  std::memset(&b[field + 10], 0, 8);
+  const std::string p = dir_ + "/unindexed.bag";
+  std::ofstream(p, std::ios::binary) << b;
+  const auto bag = bag::openBag(p);
+  EXPECT_FALSE(bag->indexed());
+  for (const auto& t : bag->topics()) EXPECT_EQ(t.message_count, 3u) << t.name;
+  expectScansAsWritten(p, expected_);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllFixtures, BagFormats, ::testing::ValuesIn(kCases), [](const auto& info) {
