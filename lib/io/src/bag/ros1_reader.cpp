@@ -151,8 +151,7 @@ class Ros1Reader final : public BagReader {
     }
   }
 
-  void addConnection(const Record& r, std::string_view buf_origin_note, std::uint64_t off) {
-    (void)buf_origin_note;
+  void addConnection(const Record& r, std::uint64_t off) {
     Cursor hc(r.data, at(off));
     const auto conn = fieldAs<std::uint32_t>(r.fields, "conn", hc);
     const auto topic_it = r.fields.find("topic");
@@ -179,7 +178,7 @@ class Ros1Reader final : public BagReader {
       const std::uint64_t n = readRecord(off, buf, r);
       Cursor hc(buf, at(off));
       if (r.op == kConnection) {
-        addConnection(r, {}, off);
+        addConnection(r, off);
       } else if (r.op == kChunkInfo) {
         if (fieldAs<std::uint32_t>(r.fields, "ver", hc) != 1) bagFailAt(path(), off, "chunk info version is not 1");
         Block b;
@@ -218,7 +217,7 @@ class Ros1Reader final : public BagReader {
         while (!c.atEnd()) {
           const Record m = nextRecord(c);
           if (m.op == kConnection) {
-            addConnection(m, {}, off);
+            addConnection(m, off);
           } else if (m.op == kMsgData) {
             Cursor mc(chunk, ByteOrigin{path(), m.pos, static_cast<std::int64_t>(off)});
             const auto conn = fieldAs<std::uint32_t>(m.fields, "conn", mc);
@@ -235,7 +234,7 @@ class Ros1Reader final : public BagReader {
         }
         blocks_.push_back(b);
       } else if (r.op == kConnection) {
-        addConnection(r, {}, off);
+        addConnection(r, off);
       } else if (r.op != kIndexData && r.op != kChunkInfo) {
         bagFailAt(path(), off, "unexpected " + opName(r.op) + " in the chunk section");
       }
