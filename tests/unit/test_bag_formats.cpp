@@ -148,6 +148,9 @@ TEST_P(BagFormats, SelectingOneTopicReturnsOnlyItsMessages) {
   // select() rewinds.
   bag->select({t});
   EXPECT_TRUE(bag->next(m));
+  // No topic: no message.
+  bag->select({});
+  EXPECT_FALSE(bag->next(m));
 }
 
 // A ROS 1 bag whose recorder died before writing the index (index_pos 0, no index section) is

@@ -70,6 +70,7 @@ class SqliteReader final : public BagReader {
   void select(const std::vector<std::size_t>& topics) override {
     sqlite3_finalize(query_);
     query_ = nullptr;
+    if (topics.empty()) return;  // next() returns false
     std::string in;
     for (std::size_t t : topics) in += (in.empty() ? "" : ",") + std::to_string(ids_.at(t));
     query_ = prepare("SELECT topic_id, timestamp, data, id FROM messages WHERE topic_id IN (" + in +
