@@ -173,6 +173,22 @@ TEST_F(BagFormats, Ros1BagWithoutIndexIsScanned) {
   expectScansAsWritten(p, expected_);
 }
 
+// Streaming: one chunk in memory at a time, for a bag written in log-time order (219 chunks of
+// 2 KiB) and for one whose chunks are out of time order in the file (read by seeking).
+TEST_F(BagFormats, ChunksAreReadOneAtATime) {
+  for (const char* name : {"cdr_small_chunks.mcap", "cdr_shuffled.mcap", "plain.bag"}) {
+    const auto bag = bag::openBag(dir_ + "/" + name);
+    std::vector<std::size_t> all(bag->topics().size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    bag->select(all);
+    bag::BagMessage m;
+    std::size_t n = 0;
+    while (bag->next(m)) ++n;
+    EXPECT_EQ(n, 21u) << name;
+    EXPECT_EQ(bag->peakChunksInMemory(), 1u) << name;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(AllFixtures, BagFormats, ::testing::ValuesIn(kCases), [](const auto& info) {
   std::string s = info.param.file;
   for (char& c : s)

@@ -13,19 +13,27 @@ void ChunkMerger::reset(std::vector<BlockRef> blocks, Loader loader) {
   heap_ = {};
   current_ = {};
   seq_ = 0;
+  pending_per_block_.assign(blocks_.size(), 0);
+  resident_ = peak_resident_ = 0;
 }
 
 bool ChunkMerger::next(BagMessage& out) {
+  if (current_.buffer && --pending_per_block_[current_.block] == 0) --resident_;
   current_ = {};
   while (next_block_ < blocks_.size() &&
          (heap_.empty() || blocks_[next_block_].start_time_ns <= heap_.top().log_time_ns)) {
     scratch_.clear();
     loader_(blocks_[next_block_].id, scratch_);
-    ++next_block_;
+    if (!scratch_.empty()) {
+      pending_per_block_[next_block_] = scratch_.size();
+      peak_resident_ = std::max(peak_resident_, ++resident_);
+    }
     for (auto& m : scratch_) {
       m.seq = seq_++;
+      m.block = next_block_;
       heap_.push(std::move(m));
     }
+    ++next_block_;
     scratch_.clear();
   }
   if (heap_.empty()) return false;

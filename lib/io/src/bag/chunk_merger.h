@@ -26,6 +26,7 @@ struct PendingMessage {
   ByteOrigin origin;
   std::shared_ptr<const std::string> buffer;
   std::uint64_t seq = 0;  ///< set by the merger
+  std::size_t block = 0;  ///< set by the merger: the block it came from
 };
 
 /// A block to load, by its earliest message time.
@@ -40,6 +41,8 @@ class ChunkMerger {
 
   void reset(std::vector<BlockRef> blocks, Loader loader);
   bool next(BagMessage& out);
+  /// The most blocks whose messages were in memory at once since reset() (the streaming bound).
+  std::size_t peakResidentBlocks() const { return peak_resident_; }
 
  private:
   struct Later {
@@ -54,6 +57,8 @@ class ChunkMerger {
   std::vector<PendingMessage> scratch_;
   PendingMessage current_;  ///< holds the returned message's buffer until the next call
   std::uint64_t seq_ = 0;
+  std::vector<std::size_t> pending_per_block_;  ///< by position in blocks_
+  std::size_t resident_ = 0, peak_resident_ = 0;
 };
 
 }  // namespace rigcal::bag

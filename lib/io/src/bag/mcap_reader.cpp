@@ -55,6 +55,7 @@ class McapReader final : public BagReader {
     merger_.reset(std::move(refs), [this](std::size_t id, std::vector<PendingMessage>& out) { load(id, out); });
   }
   bool next(BagMessage& out) override { return merger_.next(out); }
+  std::size_t peakChunksInMemory() const override { return merger_.peakResidentBlocks(); }
 
  private:
   std::string_view readAt(std::uint64_t off, std::uint64_t n, std::string& buf, const char* what) const {

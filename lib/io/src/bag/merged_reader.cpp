@@ -40,6 +40,11 @@ class MergedReader final : public BagReader {
     return true;
   }
   const std::vector<TopicInfo>& topics() const override { return topics_; }
+  std::size_t peakChunksInMemory() const override {
+    std::size_t n = 0;
+    for (const auto& r : readers_) n += r->peakChunksInMemory();
+    return n;
+  }
 
   void select(const std::vector<std::size_t>& topics) override {
     pending_.assign(readers_.size(), BagMessage{});

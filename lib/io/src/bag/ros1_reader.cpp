@@ -103,6 +103,7 @@ class Ros1Reader final : public BagReader {
     merger_.reset(std::move(refs), [this](std::size_t id, std::vector<PendingMessage>& out) { load(id, out); });
   }
   bool next(BagMessage& out) override { return merger_.next(out); }
+  std::size_t peakChunksInMemory() const override { return merger_.peakResidentBlocks(); }
 
  private:
   ByteOrigin at(std::uint64_t off) const { return ByteOrigin{path(), off, -1}; }

@@ -70,6 +70,9 @@ class BagReader {
   virtual void select(const std::vector<std::size_t>& topics) = 0;
   /// The next message of the selected topics in log-time order; false at the end.
   virtual bool next(BagMessage& out) = 0;
+  /// The most chunks held in memory at once since select() (0: not a chunked format). One for a
+  /// bag written in log-time order; more only where chunks' time ranges overlap.
+  virtual std::size_t peakChunksInMemory() const { return 0; }
 
   /// Index of the topic named `name`; throws a kData Error naming the file and listing the topics.
   std::size_t topicIndex(const std::string& name) const;
