@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <fstream>
 #include <filesystem>
 #include <map>
 
@@ -80,10 +83,14 @@ TEST_P(BagFormats, TopicsTypesAndCounts) {
   }
 }
 
-TEST_P(BagFormats, ScansDecodeExactlyInLogTimeOrder) {
+namespace {
+
+/// Every scan of every topic of `path` equals what write_bags.py recorded, in log-time order.
+void expectScansAsWritten(const std::string& path, const ExpectedBag& expected_) {
+
   std::vector<bag::LidarTopic> lidars;
   for (const auto& [name, info] : expected_.topics) lidars.push_back({name, {}});
-  bag::BagScanStream stream({path()}, lidars);
+  bag::BagScanStream stream({path}, lidars);
   // Expected messages per topic in write order; log-time order across topics.
   std::map<std::string, std::vector<const rigcal::test::ExpectedMessage*>> want;
   for (const auto& m : expected_.messages) want[m.topic].push_back(&m);
@@ -120,6 +127,10 @@ TEST_P(BagFormats, ScansDecodeExactlyInLogTimeOrder) {
   EXPECT_EQ(total, expected_.messages.size());
 }
 
+}  // namespace
+
+TEST_P(BagFormats, ScansDecodeExactlyInLogTimeOrder) { expectScansAsWritten(path(), expected_); }
+
 TEST_P(BagFormats, SelectingOneTopicReturnsOnlyItsMessages) {
   const auto bag = bag::openBag(path());
   const std::size_t t = bag->topicIndex("/ouster/points");
@@ -137,6 +148,45 @@ TEST_P(BagFormats, SelectingOneTopicReturnsOnlyItsMessages) {
   // select() rewinds.
   bag->select({t});
   EXPECT_TRUE(bag->next(m));
+  // No topic: no message.
+  bag->select({});
+  EXPECT_FALSE(bag->next(m));
+}
+
+// A ROS 1 bag whose recorder died before writing the index (index_pos 0, no index section) is
+// scanned once and reads the same.
+TEST_F(BagFormats, Ros1BagWithoutIndexIsScanned) {
+  std::string b = rigcal::test::fileBytes(dir_ + "/plain.bag");
+  const std::size_t field = b.find("index_pos=");
+  ASSERT_NE(field, std::string::npos);
+  std::uint64_t index_pos = 0;
+  std::memcpy(&index_pos, &b[field + 10], 8);
+  ASSERT_GT(index_pos, 0u);
+  ASSERT_LT(index_pos, b.size());
+  b.resize(index_pos);
+  std::memset(&b[field + 10], 0, 8);
+  const std::string p = dir_ + "/unindexed.bag";
+  std::ofstream(p, std::ios::binary) << b;
+  const auto bag = bag::openBag(p);
+  EXPECT_FALSE(bag->indexed());
+  for (const auto& t : bag->topics()) EXPECT_EQ(t.message_count, 3u) << t.name;
+  expectScansAsWritten(p, expected_);
+}
+
+// Streaming: one chunk in memory at a time, for a bag written in log-time order (219 chunks of
+// 2 KiB) and for one whose chunks are out of time order in the file (read by seeking).
+TEST_F(BagFormats, ChunksAreReadOneAtATime) {
+  for (const char* name : {"cdr_small_chunks.mcap", "cdr_shuffled.mcap", "plain.bag"}) {
+    const auto bag = bag::openBag(dir_ + "/" + name);
+    std::vector<std::size_t> all(bag->topics().size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    bag->select(all);
+    bag::BagMessage m;
+    std::size_t n = 0;
+    while (bag->next(m)) ++n;
+    EXPECT_EQ(n, 21u) << name;
+    EXPECT_EQ(bag->peakChunksInMemory(), 1u) << name;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(AllFixtures, BagFormats, ::testing::ValuesIn(kCases), [](const auto& info) {
@@ -209,4 +259,25 @@ TEST(BagFuzzSeeds, SeedsAreValidBagsAndClouds) {
   }
   EXPECT_EQ(bags, 5u);
   EXPECT_EQ(clouds, 12u);
+}
+
+// Inputs that once hung or crashed a bag fuzz target (tests/fuzz/corpus/bag_regressions; the first
+// byte is the fuzz target's option byte) now decode or give a rigcal::Error, promptly.
+TEST(BagFuzzSeeds, RegressionInputsDecodeOrFail) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(RIGCAL_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "bag_regressions";
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string b = rigcal::test::fileBytes(e.path().string());
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      const Scan s = bag::decodePointCloud2(std::string_view(b).substr(1), bag::MessageEncoding::kCdr,
+                                            bag::ByteOrigin{e.path().string(), 1, -1, -1});
+      EXPECT_EQ(s.size(), 0u) << e.path();  // width 0: an empty cloud
+    } catch (const Error&) {
+    }
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0) << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 1u);
 }
