@@ -1,7 +1,7 @@
 // rigcal extract: the sweep directory a config's recording (a ROS bag, or a sweep directory) gives
 // the calibration - one PCD per lidar per keyframe and, when base poses were given, poses.txt - so
 // a user can inspect and archive exactly what was used. Thin: io::loadCapture -> keyframeCapture
-// -> io::writeSweepDirectory, written into a temporary folder and renamed into place.
+// -> writeSweepDirectory, written into a temporary folder and renamed into place.
 #include <spdlog/spdlog.h>
 
 #include <unistd.h>
@@ -56,7 +56,7 @@ int runExtract(const ExtractOptions& o) {
   fs::remove_all(tmp, ec);
   std::vector<std::string> files;
   try {
-    files = io::writeSweepDirectory(keyframedAsCapture(keyframed), tmp.string());
+    files = writeSweepDirectory(keyframedAsCapture(keyframed), tmp.string());
     fs::remove_all(out, ec);
     fs::rename(tmp, out);
   } catch (...) {
