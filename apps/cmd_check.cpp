@@ -17,12 +17,18 @@ namespace rigcal::app {
 
 namespace {
 
+// The defaults of the options that CheckSettings holds (one instance, not a temporary per use).
+const CheckSettings& checkDefaults() {
+  static const CheckSettings defaults;
+  return defaults;
+}
+
 struct CheckOptions {
   std::string config;
   std::string data;
   int threads = 0;
   bool quiet = false;
-  double min_rotation_deg = CheckSettings{}.min_rotation_deg;
+  double min_rotation_deg = checkDefaults().min_rotation_deg;
 };
 
 int runCheck(const CheckOptions& o) {

@@ -6,12 +6,13 @@
 //   "lidars": [{"name": str, "initial_extrinsic": 4x4 | None, "noise": {"range_sigma_m", "angle_sigma_deg"} | None,
 //               "scans": [{"stamp_ns": int, "points": (N, 3) float32, "intensity": (N,) | None,
 //                          "time_s": (N,) | None}, ...]}, ...]}   (the base lidar first)
-#include <pybind11/eigen.h>
-#include <pybind11/numpy.h>
+// Arrays cross through numpy's Python API (ascontiguousarray, frombuffer) and the buffer protocol,
+// not pybind11's numpy C-API bindings, so the module works with numpy 1 and 2 alike.
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <string>
+#include <vector>
 
 #include "rigcal/core/error.h"
 #include "rigcal/io/config.h"
@@ -25,27 +26,58 @@ namespace rigcal::python {
 
 namespace {
 
-using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
+py::module_ numpy() { return py::module_::import("numpy"); }
 
-py::array_t<float> toNumpy(const Eigen::Matrix3Xf& points) {
-  py::array_t<float> a({static_cast<py::ssize_t>(points.cols()), py::ssize_t{3}});
-  auto m = a.mutable_unchecked<2>();
-  for (Eigen::Index i = 0; i < points.cols(); ++i)
-    for (int r = 0; r < 3; ++r) m(i, r) = points(r, i);
-  return a;
+// A C-contiguous copy of `obj` as numpy dtype T (float32 / float64), with its buffer.
+template <typename T>
+py::buffer_info contiguous(const py::handle& obj, py::object* keep) {
+  *keep = numpy().attr("ascontiguousarray")(obj, py::arg("dtype") = sizeof(T) == 4 ? "float32" : "float64");
+  return py::cast<py::buffer>(*keep).request();
+}
+
+// A new (writable) numpy array of dtype T and `shape` holding a copy of `data`.
+template <typename T>
+py::object ndarray(const T* data, const std::vector<py::ssize_t>& shape) {
+  py::ssize_t n = 1;
+  for (const auto d : shape) n *= d;
+  const py::bytes bytes(reinterpret_cast<const char*>(data), static_cast<std::size_t>(n) * sizeof(T));
+  return numpy()
+      .attr("frombuffer")(bytes, py::arg("dtype") = sizeof(T) == 4 ? "float32" : "float64")
+      .attr("reshape")(py::tuple(py::cast(shape)))
+      .attr("copy")();
+}
+
+template <int R, int C>
+py::object matrixToNumpy(const Eigen::Matrix<double, R, C>& m) {
+  const Eigen::Matrix<double, R, C, Eigen::RowMajor> row_major = m;
+  return ndarray(row_major.data(), {R, C});
+}
+
+Eigen::Matrix4d matrix4(const py::handle& h, const std::string& what) {
+  py::object keep;
+  const py::buffer_info b = contiguous<double>(h, &keep);
+  if (b.ndim != 2 || b.shape[0] != 4 || b.shape[1] != 4) throw py::value_error(what + ": expected a 4x4 matrix");
+  return Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(static_cast<const double*>(b.ptr));
+}
+
+py::object toNumpy(const Eigen::Matrix3Xf& points) {
+  // Column-major 3 x N is row-major N x 3.
+  return ndarray(points.data(), {static_cast<py::ssize_t>(points.cols()), 3});
 }
 
 py::object vectorOrNone(const std::vector<float>& v) {
   if (v.empty()) return py::none();
-  return py::array_t<float>(static_cast<py::ssize_t>(v.size()), v.data());
+  return ndarray(v.data(), {static_cast<py::ssize_t>(v.size())});
 }
 
 std::vector<float> floatVector(const py::handle& h, std::size_t n, const std::string& what) {
   if (h.is_none()) return {};
-  const FloatArray a = py::cast<FloatArray>(h);
-  if (a.ndim() != 1 || static_cast<std::size_t>(a.shape(0)) != n)
+  py::object keep;
+  const py::buffer_info b = contiguous<float>(h, &keep);
+  if (b.ndim != 1 || static_cast<std::size_t>(b.shape[0]) != n)
     throw py::value_error(what + ": expected shape (" + std::to_string(n) + ",)");
-  return std::vector<float>(a.data(), a.data() + n);
+  const float* p = static_cast<const float*>(b.ptr);
+  return std::vector<float>(p, p + n);
 }
 
 SE3 se3FromMatrix(const Eigen::Matrix4d& m) {
@@ -68,7 +100,7 @@ py::dict toDict(const Capture& cap) {
     }
     py::dict d;
     d["name"] = l.name;
-    d["initial_extrinsic"] = l.initial_extrinsic ? py::cast(Eigen::Matrix4d(l.initial_extrinsic->matrix())) : py::none();
+    d["initial_extrinsic"] = l.initial_extrinsic ? matrixToNumpy<4, 4>(l.initial_extrinsic->matrix()) : py::none();
     if (l.noise) {
       py::dict n;
       n["range_sigma_m"] = l.noise->range_sigma_m;
@@ -81,7 +113,7 @@ py::dict toDict(const Capture& cap) {
     lidars.append(d);
   }
   py::list poses;
-  for (const StampedPose& p : cap.base_poses) poses.append(py::make_tuple(p.stamp_ns, Eigen::Matrix4d(p.T_W_B.matrix())));
+  for (const StampedPose& p : cap.base_poses) poses.append(py::make_tuple(p.stamp_ns, matrixToNumpy<4, 4>(p.T_W_B.matrix())));
   py::dict out;
   out["mode"] = cap.mode == CaptureMode::kStatic ? "static" : "sweep";
   out["lidars"] = lidars;
@@ -99,7 +131,7 @@ Capture fromDict(const py::dict& d) {
     for (const py::handle& p : py::cast<py::list>(d["base_poses"])) {
       const py::tuple t = py::cast<py::tuple>(p);
       if (t.size() != 2) throw py::value_error("base_poses: expected (stamp_ns, 4x4) tuples");
-      cap.base_poses.push_back({py::cast<std::int64_t>(t[0]), se3FromMatrix(py::cast<Eigen::Matrix4d>(t[1]))});
+      cap.base_poses.push_back({py::cast<std::int64_t>(t[0]), se3FromMatrix(matrix4(t[1], "base_poses"))});
     }
     cap.base_poses_source = "python base_poses";
   }
@@ -109,7 +141,7 @@ Capture fromDict(const py::dict& d) {
     rec.name = py::cast<std::string>(l["name"]);
     rec.source = "python lidar " + rec.name;
     if (l.contains("initial_extrinsic") && !l["initial_extrinsic"].is_none())
-      rec.initial_extrinsic = se3FromMatrix(py::cast<Eigen::Matrix4d>(l["initial_extrinsic"]));
+      rec.initial_extrinsic = se3FromMatrix(matrix4(l["initial_extrinsic"], "lidar " + rec.name + ": initial_extrinsic"));
     if (cap.lidars.empty()) rec.initial_extrinsic = SE3::Identity();  // the base
     if (l.contains("noise") && !l["noise"].is_none()) {
       const py::dict n = py::cast<py::dict>(l["noise"]);
@@ -122,10 +154,12 @@ Capture fromDict(const py::dict& d) {
       const py::dict s = py::cast<py::dict>(sh);
       Scan scan;
       scan.stamp_ns = py::cast<std::int64_t>(s["stamp_ns"]);
-      const FloatArray p = py::cast<FloatArray>(s["points"]);
-      if (p.ndim() != 2 || p.shape(1) != 3) throw py::value_error("lidar " + rec.name + ": points must be (N, 3)");
-      const auto n = static_cast<std::size_t>(p.shape(0));
-      scan.points = Eigen::Map<const Eigen::Matrix<float, 3, Eigen::Dynamic>>(p.data(), 3, p.shape(0));
+      py::object keep;
+      const py::buffer_info p = contiguous<float>(s["points"], &keep);
+      if (p.ndim != 2 || p.shape[1] != 3) throw py::value_error("lidar " + rec.name + ": points must be (N, 3)");
+      const auto n = static_cast<std::size_t>(p.shape[0]);
+      scan.points = Eigen::Map<const Eigen::Matrix<float, 3, Eigen::Dynamic>>(static_cast<const float*>(p.ptr), 3,
+                                                                              p.shape[0]);
       if (s.contains("intensity")) scan.intensity = floatVector(s["intensity"], n, "lidar " + rec.name + ": intensity");
       if (s.contains("time_s")) scan.time_s = floatVector(s["time_s"], n, "lidar " + rec.name + ": time_s");
       rec.points += static_cast<std::int64_t>(n);
@@ -139,7 +173,7 @@ Capture fromDict(const py::dict& d) {
 
 py::dict observabilityDict(const Observability& o) {
   py::dict d;
-  d["weakest_direction"] = Eigen::VectorXd(o.weakest_direction);
+  d["weakest_direction"] = ndarray(o.weakest_direction.data(), {6});
   d["weakest_stddev"] = o.weakest_stddev;
   d["weakest_is_rotation"] = o.weakest_is_rotation;
   d["ok"] = o.ok;
@@ -152,10 +186,10 @@ py::dict toDict(const CalibrationResult& r) {
   py::dict lidars;
   for (const LidarResult& l : r.lidars) {
     py::dict d;
-    d["T_base_lidar"] = Eigen::Matrix4d(l.T_base_lidar.matrix());
-    d["T_base_lidar_initial"] = Eigen::Matrix4d(l.T_base_lidar_initial.matrix());
-    d["covariance"] = Eigen::MatrixXd(l.covariance);
-    d["covariance_laplace"] = Eigen::MatrixXd(l.covariance_laplace);
+    d["T_base_lidar"] = matrixToNumpy<4, 4>(l.T_base_lidar.matrix());
+    d["T_base_lidar_initial"] = matrixToNumpy<4, 4>(l.T_base_lidar_initial.matrix());
+    d["covariance"] = matrixToNumpy<6, 6>(l.covariance);
+    d["covariance_laplace"] = matrixToNumpy<6, 6>(l.covariance_laplace);
     d["observability"] = observabilityDict(l.observability);
     d["residual_rms_m_before"] = l.residual_rms_m_before;
     d["residual_rms_m"] = l.residual_rms_m;
@@ -167,7 +201,7 @@ py::dict toDict(const CalibrationResult& r) {
   }
   py::list poses;
   for (std::size_t j = 0; j < r.T_W_B.size(); ++j)
-    poses.append(py::make_tuple(r.keyframe_stamps_ns[j], Eigen::Matrix4d(r.T_W_B[j].matrix())));
+    poses.append(py::make_tuple(r.keyframe_stamps_ns[j], matrixToNumpy<4, 4>(r.T_W_B[j].matrix())));
   py::dict out;
   out["rigcal_version"] = r.rigcal_version;
   out["status"] = toString(r.status);

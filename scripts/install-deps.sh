@@ -9,7 +9,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
-  python3 python3-yaml python3-dev python3-numpy pybind11-dev
+  python3 python3-yaml python3-dev python3-numpy python3-pip pybind11-dev
 )
 
 missing=()

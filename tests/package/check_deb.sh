@@ -20,10 +20,10 @@ expect "dependencies" "Depends: .*libpcl-dev" "$info"
 expect "binary" "\./usr/bin/rigcal$" "$contents"
 for lib in core search io sim pipeline; do
   expect "rigcal/$lib headers" "\./usr/include/rigcal/$lib/.*\.h$" "$contents"
-  expect "librigcal_$lib.a" "\./usr/lib/.*/librigcal_$lib\.a$" "$contents"
+  expect "librigcal_$lib.a" "\./usr/lib/(.*/)?librigcal_$lib\.a$" "$contents"
 done
 expect "version header" "\./usr/include/rigcal/version\.h$" "$contents"
-expect "CMake config" "\./usr/lib/.*/cmake/rigcal/rigcalConfig\.cmake$" "$contents"
-expect "CMake targets" "\./usr/lib/.*/cmake/rigcal/rigcalTargets\.cmake$" "$contents"
+expect "CMake config" "\./usr/lib/(.*/)?cmake/rigcal/rigcalConfig\.cmake$" "$contents"
+expect "CMake targets" "\./usr/lib/(.*/)?cmake/rigcal/rigcalTargets\.cmake$" "$contents"
 if grep -qE "/bench/|librigcal_bench" <<< "$contents"; then echo "the bench library must not be packaged"; fail=1; fi
 exit $fail
