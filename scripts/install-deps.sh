@@ -10,7 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libzstd-dev liblz4-dev libbz2-dev libsqlite3-dev
   clang libclang-rt-14-dev
-  python3 python3-yaml python3-dev python3-numpy pybind11-dev
+  python3 python3-yaml python3-dev python3-numpy python3-pip pybind11-dev
 )
 
 missing=()
