@@ -81,6 +81,7 @@ MergedClouds mergeClouds(const KeyframedCapture& capture, const std::vector<SE3>
 }
 
 CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, const LogFn& log) {
+  if (std::string why; !settings.isValid(&why)) throw Error(ErrorKind::kUsage, "invalid settings: " + why);
   const auto t_start = Clock::now();
   CalibrationRun run;
   CalibrationResult& result = run.result;

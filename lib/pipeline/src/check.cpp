@@ -36,7 +36,23 @@ Vec3 rotationCoveredDeg(const std::vector<SE3>& T_W_B) {
   return (hi - lo) / kDeg;
 }
 
+bool CheckSettings::isValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(min_rotation_deg >= 0.0 && std::isfinite(min_rotation_deg)))
+    return fail("min_rotation_deg must be >= 0 (is " + std::to_string(min_rotation_deg) + ")");
+  if (min_covisible_features < 0)
+    return fail("min_covisible_features must be >= 0 (is " + std::to_string(min_covisible_features) + ")");
+  if (min_planes < 0) return fail("min_planes must be >= 0 (is " + std::to_string(min_planes) + ")");
+  std::string inner;
+  if (!calibrate.isValid(&inner)) return fail("calibrate." + inner);
+  return true;
+}
+
 CheckReport checkCapture(Capture capture, const CheckSettings& settings, const LogFn& log) {
+  if (std::string why; !settings.isValid(&why)) throw Error(ErrorKind::kUsage, "invalid settings: " + why);
   CheckReport rep;
   const CalibrateSettings& cs = settings.calibrate;
   const KeyframedCapture cap = keyframeCapture(std::move(capture), cs, log);

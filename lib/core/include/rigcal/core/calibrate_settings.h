@@ -30,6 +30,9 @@ struct CalibrateSettings {
   /// Cancellation (SIGINT in the app): polled between steps, at every stage boundary and before
   /// every LM iteration; true aborts with rigcal::Error of kind kInterrupted. Empty: never.
   CancelFn cancelled;
+  /// True when every nested settings struct is valid and num_threads >= 1; else false with the
+  /// path of the field and its value in *why (e.g. "schedule.stage.lm.max_iterations must be >= 1").
+  bool isValid(std::string* why = nullptr) const;
 };
 
 }  // namespace rigcal

@@ -24,6 +24,9 @@ struct CovarianceSettings {
   /// unobservable. Measured: unobservable directions (field, corridor) sit at <= 4e-7 of the top,
   /// the weakest observable direction of healthy sweeps and of the degenerate scenes at >= 4e-4.
   double relative_eigen_floor = 1e-5;
+  /// True when both limits are > 0 and the floor is in [0, 1); else false with the field and the
+  /// value in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 /// Variance of a direction the data does not constrain at all, in units of the squared limit.

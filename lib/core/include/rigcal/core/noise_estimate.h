@@ -8,6 +8,7 @@
 // by the lidars' points at that keyframe, a free extrinsic's 6 to its lidar.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "rigcal/core/rig.h"
@@ -32,6 +33,9 @@ struct NoiseLevelSettings {
   /// the fallback is used (its relative standard error is about 1 / sqrt(2 redundancy)).
   double min_redundancy = 50.0;
   double fallback_sigma_m = 0.02;  ///< [m] for a lidar neither given nor estimable
+  /// True when every given sigma is finite, min_redundancy >= 0 and fallback_sigma_m > 0; else
+  /// false with the field and the value in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 /// Per lidar (index k of the problem): the level used, where it came from, and the statistics.

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include <string>
 #include <vector>
 
 #include "rigcal/core/observations.h"
@@ -29,6 +30,8 @@ enum class RobustKernel { kNone, kHuber, kCauchy };
 struct RobustSettings {
   RobustKernel kernel = RobustKernel::kHuber;
   double scale = 3.0;  ///< kernel threshold in units of the feature's noise sigma [-]
+  /// True when scale > 0 and finite; else false with the field and the value in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 struct RigProblemSettings {

@@ -42,7 +42,8 @@ struct LmSettings {
   /// Polled before every iteration; returning true stops the solve with kCancelled (the state
   /// stays at the last accepted step). Empty: never. The caller decides what cancels (e.g. SIGINT).
   std::function<bool()> cancelled;
-  bool isValid(std::string* why) const;
+  /// True when every field is in range; else false with the reason in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 enum class LmStatus {

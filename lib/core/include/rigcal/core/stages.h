@@ -29,12 +29,18 @@ struct StageSettings {
   /// Stage 1 moves only the poses basePinnedKeyframes accepts at these conditional limits.
   double pose_stage_max_stddev_rad = 0.1 * M_PI / 180.0;  ///< [rad]
   double pose_stage_max_stddev_m = 0.01;                   ///< [m]
+  /// True when every field is in range (lm, robust, sigmas > 0, threads >= 1); else false with
+  /// the field and the value in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 struct ScheduleSettings {
   int rounds = 3;  ///< association rounds; round r uses the association schedule's round r
   std::vector<Stage> stages = {Stage::kPosesOnly, Stage::kExtrinsicsOnly, Stage::kJoint};
   StageSettings stage;
+  /// True when rounds >= 1, there is at least one stage and `stage` is valid; else false with the
+  /// field and the value in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 struct StageRun {

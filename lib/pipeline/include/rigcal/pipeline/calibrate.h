@@ -25,8 +25,9 @@ struct CalibrationRun {
 };
 
 /// Calibrates a capture (its scans move into run.capture). Throws rigcal::Error for input-data
-/// errors (kData) and Ctrl-C (kInterrupted); an untrustworthy result (degenerate, not converged)
-/// is returned with that status.
+/// errors (kData), Ctrl-C (kInterrupted) and settings that fail CalibrateSettings::isValid (kUsage,
+/// "invalid settings: <field> must be ...", before any work); an untrustworthy result (degenerate,
+/// not converged) is returned with that status.
 CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, const LogFn& log = {});
 
 /// Merged map of every used scan at a state (for the report and merged_*.pcd).

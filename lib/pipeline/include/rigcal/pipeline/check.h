@@ -32,6 +32,9 @@ struct CheckSettings {
   /// extrinsic (covariance), the association (round 0 of its schedule), the initial guess (for
   /// `auto` and static captures), threads.
   CalibrateSettings calibrate;
+  /// True when the thresholds are >= 0 and `calibrate` is valid; else false with the field and
+  /// the value in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 struct LidarCheck {
@@ -62,7 +65,8 @@ struct CheckReport {
   std::vector<std::string> warnings;
 };
 
-/// Runs the check. Throws rigcal::Error for input-data errors (as calibrate does).
+/// Runs the check. Throws rigcal::Error for input-data errors (as calibrate does), and of kind
+/// kUsage ("invalid settings: ...") when settings.isValid() fails, before any work.
 CheckReport checkCapture(Capture capture, const CheckSettings& settings = {}, const LogFn& log = {});
 
 /// Rotation covered about the W axes by a pose sequence: the world-frame increments

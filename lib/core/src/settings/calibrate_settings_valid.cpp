@@ -1,0 +1,87 @@
+// isValid of the solver, schedule, covariance-limit and noise-level settings, and of
+// CalibrateSettings, which checks every nested struct.
+#include <cmath>
+
+#include "rigcal/core/calibrate_settings.h"
+#include "rigcal/core/covariance.h"
+#include "rigcal/core/noise_estimate.h"
+#include "rigcal/core/rig.h"
+#include "rigcal/core/stages.h"
+#include "settings/settings_checks.h"
+
+namespace rigcal {
+
+using detail::SettingsCheck;
+
+namespace {
+
+bool positiveFinite(double v) { return v > 0.0 && std::isfinite(v); }
+
+/// The first entry of `values` that fails `ok`, or -1.
+template <typename T, typename F>
+int firstBad(const std::vector<T>& values, F ok) {
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (!ok(values[i])) return static_cast<int>(i);
+  return -1;
+}
+
+}  // namespace
+
+bool RobustSettings::isValid(std::string* why) const {
+  return SettingsCheck(why).require(positiveFinite(scale), "scale", "> 0", scale).ok();
+}
+
+bool StageSettings::isValid(std::string* why) const {
+  const int bad_sigma = firstBad(noise_sigma_m, positiveFinite);
+  return SettingsCheck(why)
+      .nested(lm, "lm")
+      .nested(robust, "robust")
+      .require(bad_sigma < 0, "noise_sigma_m", "> 0 for every lidar",
+               bad_sigma < 0 ? 0.0 : noise_sigma_m[static_cast<std::size_t>(bad_sigma)])
+      .require(num_threads >= 1, "num_threads", ">= 1", num_threads)
+      .require(gauge_keyframe >= 0, "gauge_keyframe", ">= 0", gauge_keyframe)
+      .require(positiveFinite(pose_stage_max_stddev_rad), "pose_stage_max_stddev_rad", "> 0", pose_stage_max_stddev_rad)
+      .require(positiveFinite(pose_stage_max_stddev_m), "pose_stage_max_stddev_m", "> 0", pose_stage_max_stddev_m)
+      .ok();
+}
+
+bool ScheduleSettings::isValid(std::string* why) const {
+  return SettingsCheck(why)
+      .require(rounds >= 1, "rounds", ">= 1", rounds)
+      .require(!stages.empty(), "stages", "at least one stage", "none")
+      .nested(stage, "stage")
+      .ok();
+}
+
+bool CovarianceSettings::isValid(std::string* why) const {
+  return SettingsCheck(why)
+      .require(positiveFinite(max_stddev_rotation_deg), "max_stddev_rotation_deg", "> 0", max_stddev_rotation_deg)
+      .require(positiveFinite(max_stddev_translation_m), "max_stddev_translation_m", "> 0", max_stddev_translation_m)
+      .require(relative_eigen_floor >= 0.0 && relative_eigen_floor < 1.0, "relative_eigen_floor", "in [0, 1)",
+               relative_eigen_floor)
+      .ok();
+}
+
+bool NoiseLevelSettings::isValid(std::string* why) const {
+  const int bad_given = firstBad(given_sigma_m, [](double v) { return std::isfinite(v); });
+  return SettingsCheck(why)
+      .require(bad_given < 0, "given_sigma_m", "finite for every lidar (<= 0: estimate)",
+               bad_given < 0 ? 0.0 : given_sigma_m[static_cast<std::size_t>(bad_given)])
+      .require(min_redundancy >= 0.0 && std::isfinite(min_redundancy), "min_redundancy", ">= 0", min_redundancy)
+      .require(positiveFinite(fallback_sigma_m), "fallback_sigma_m", "> 0", fallback_sigma_m)
+      .ok();
+}
+
+bool CalibrateSettings::isValid(std::string* why) const {
+  return SettingsCheck(why)
+      .nested(keyframes, "keyframes")
+      .nested(trajectory, "trajectory")
+      .nested(schedule, "schedule")
+      .nested(association, "association")
+      .nested(covariance, "covariance")
+      .nested(initial_guess, "initial_guess")
+      .require(num_threads >= 1, "num_threads", ">= 1", num_threads)
+      .ok();
+}
+
+}  // namespace rigcal
