@@ -54,8 +54,7 @@ int runCalibrateOnce(const CalibrateOptions& o) {
   {
     // A regression baseline is read and checked before the (long) run: a bad one fails fast.
     const std::string baseline_path = o.baseline.empty() ? "" : resultsPath(o.baseline);
-    const std::string why = o.regress.validate();
-    if (!why.empty()) throw Error(ErrorKind::kUsage, "rigcal calibrate: " + why);
+    if (std::string why; !o.regress.isValid(&why)) throw Error(ErrorKind::kUsage, "rigcal calibrate: " + why);
     Config config = loadConfig(o.config);
     if (!o.data.empty()) config.data_dir = o.data;
     // OUT is decided before any data is read (never replaces what rigcal did not write).

@@ -26,8 +26,7 @@ struct RegressOptions {
 int runRegress(const RegressOptions& o) {
   const std::string baseline_path = resultsPath(o.baseline);
   const std::string candidate_path = resultsPath(o.candidate);
-  const std::string why = o.settings.validate();
-  if (!why.empty()) {
+  if (std::string why; !o.settings.isValid(&why)) {
     std::cerr << "rigcal regress: " << why << "\n";
     return kUsage;
   }

@@ -217,12 +217,14 @@ TEST(Regress, IncomparableResultsAndBadSettingsAreErrors) {
 
   RegressSettings bad;
   bad.rot_tol_deg = -1.0;
-  EXPECT_FALSE(bad.validate().empty());
+  std::string why;
+  EXPECT_FALSE(bad.isValid(&why));
+  EXPECT_NE(why.find("rot_tol_deg"), std::string::npos) << why;
   EXPECT_FALSE(compareResults(a, a, bad).ok);
   bad = RegressSettings{};
   bad.sigma_k = std::nan("");
   EXPECT_FALSE(compareResults(a, a, bad).ok);
-  EXPECT_TRUE(RegressSettings{}.validate().empty());
+  EXPECT_TRUE(RegressSettings{}.isValid());
 }
 
 TEST(Regress, TableNamesTheMovedLidarsOnly) {

@@ -53,7 +53,8 @@ TEST(SimRigYaml, ShippedRigsMatchTheBuiltins) {
   for (const std::string name : {"car-roof-4", "mid100-avia"}) {
     const sim::RigFileResult r = sim::loadRigFile(std::string(RIGCAL_SOURCE_DIR) + "/configs/rigs/" + name + ".yaml");
     ASSERT_TRUE(r.ok) << r.error;
-    EXPECT_EQ(r.rig.validate(), "");
+    std::string why;
+    EXPECT_TRUE(r.rig.isValid(&why)) << why;
     expectSameRig(r.rig, sim::builtinRig(name));
   }
 }

@@ -64,7 +64,8 @@ TEST(SimStops, SelectLidarsRebasesAndExcludes) {
   ASSERT_EQ(r.lidars.size(), 3u) << error;
   EXPECT_TRUE(error.empty());
   EXPECT_EQ(r.base_lidar, "mid_left");
-  EXPECT_EQ(r.validate(), "");
+  std::string why;
+  EXPECT_TRUE(r.isValid(&why)) << why;
   EXPECT_LT(r.index("avia"), 0);
   const SE3 T_B_left = rig.lidars[static_cast<std::size_t>(rig.index("mid_left"))].T_B_L;
   for (const RigLidar& l : r.lidars) {

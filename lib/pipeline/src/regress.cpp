@@ -43,11 +43,15 @@ bool indexNames(const std::vector<LidarResult>& lidars, std::map<std::string, st
 }
 }  // namespace
 
-std::string RegressSettings::validate() const {
-  if (!nonNegativeFinite(rot_tol_deg)) return "rot_tol_deg must be a finite number >= 0 [deg]";
-  if (!nonNegativeFinite(trans_tol_m)) return "trans_tol_m must be a finite number >= 0 [m]";
-  if (!nonNegativeFinite(sigma_k)) return "sigma_k must be a finite number >= 0 (0 = off) [sigmas]";
-  return {};
+bool RegressSettings::isValid(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!nonNegativeFinite(rot_tol_deg)) return fail("rot_tol_deg must be a finite number >= 0 [deg]");
+  if (!nonNegativeFinite(trans_tol_m)) return fail("trans_tol_m must be a finite number >= 0 [m]");
+  if (!nonNegativeFinite(sigma_k)) return fail("sigma_k must be a finite number >= 0 (0 = off) [sigmas]");
+  return true;
 }
 
 LidarRegression compareLidar(const LidarResult& baseline, const LidarResult& candidate,
@@ -88,8 +92,7 @@ RegressReport compareResults(const CalibrationResult& baseline, const Calibratio
   report.base_lidar = baseline.base_lidar;
   report.baseline_status = baseline.status;
   report.candidate_status = candidate.status;
-  const std::string why = settings.validate();
-  if (!why.empty()) {
+  if (std::string why; !settings.isValid(&why)) {
     report.ok = false;
     report.error = why;
     return report;

@@ -29,17 +29,20 @@ int Rig::index(const std::string& lidar_name) const {
   return -1;
 }
 
-std::string Rig::validate() const {
-  if (lidars.empty()) return "rig '" + name + "' has no lidars";
-  const int b = index(base_lidar);
-  if (b < 0) return "base_lidar '" + base_lidar + "' is not one of the rig's lidars";
-  if (!lidars[static_cast<std::size_t>(b)].T_B_L.isApprox(SE3::Identity(), 1e-12)) {
+namespace {
+
+/// What makes the rig unusable, empty when nothing does.
+std::string rigProblem(const Rig& rig) {
+  if (rig.lidars.empty()) return "rig '" + rig.name + "' has no lidars";
+  const int b = rig.index(rig.base_lidar);
+  if (b < 0) return "base_lidar '" + rig.base_lidar + "' is not one of the rig's lidars";
+  if (!rig.lidars[static_cast<std::size_t>(b)].T_B_L.isApprox(SE3::Identity(), 1e-12)) {
     return "the base lidar's extrinsic must be identity";
   }
-  for (std::size_t i = 0; i < lidars.size(); ++i) {
-    const RigLidar& l = lidars[i];
+  for (std::size_t i = 0; i < rig.lidars.size(); ++i) {
+    const RigLidar& l = rig.lidars[i];
     if (l.name.empty()) return "a lidar has no name";
-    if (index(l.name) != static_cast<int>(i)) return "lidar name '" + l.name + "' is used twice";
+    if (rig.index(l.name) != static_cast<int>(i)) return "lidar name '" + l.name + "' is used twice";
     const LidarModel& m = l.model;
     if (m.kind == LidarKind::kSpinning && (m.vertical_angles_deg.empty() || m.azimuth_resolution_deg <= 0)) {
       return "lidar '" + l.name + "': a spinning model needs vertical angles and an azimuth resolution > 0";
@@ -59,6 +62,14 @@ std::string Rig::validate() const {
     }
   }
   return "";
+}
+
+}  // namespace
+
+bool Rig::isValid(std::string* why) const {
+  const std::string problem = rigProblem(*this);
+  if (why) *why = problem;
+  return problem.empty();
 }
 
 Rig selectLidars(const Rig& rig, const std::string& base_lidar, const std::vector<std::string>& exclude,

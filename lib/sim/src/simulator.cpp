@@ -77,8 +77,7 @@ Scan simulateScan(const Scene& scene, const SimulatedLidar& lidar, const Traject
 }
 
 std::string validateSettings(const SimulationSettings& s) {
-  const std::string rig_error = s.rig.validate();
-  if (!rig_error.empty()) return rig_error;
+  if (std::string rig_error; !s.rig.isValid(&rig_error)) return rig_error;
   const SweepSettings& w = s.sweep;
   if (w.mode == SweepMode::kStopAndGo) {
     if (w.stop_angles_deg.empty() && w.stops < 1) return "sweep.stops must be >= 1";

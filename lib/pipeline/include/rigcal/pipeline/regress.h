@@ -32,8 +32,8 @@ struct RegressSettings {
   /// 3e-4 per lidar when the covariances are right.
   double sigma_k = 5.0;
 
-  /// Empty when valid, else what is wrong (negative or non-finite tolerance).
-  std::string validate() const;
+  /// True when valid; else false with what is wrong (negative or non-finite tolerance) in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 enum class LidarPresence { kBoth, kBaselineOnly, kCandidateOnly };

@@ -26,8 +26,9 @@ struct Rig {
 
   /// Index of the lidar with this name, -1 if none.
   int index(const std::string& lidar_name) const;
-  /// Empty if the rig is usable, else what is wrong (no lidars, unknown base, base not identity...).
-  std::string validate() const;
+  /// True if the rig is usable; else false with what is wrong (no lidars, unknown base, base not
+  /// identity...) in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 /// The same rig with the lidars named in `exclude` left out and `base_lidar` as its base (empty:
