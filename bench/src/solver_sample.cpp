@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 
+#include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/voxel/association.h"
 #include "rigcal/io/config.h"
 #include "rigcal/io/load_capture.h"
@@ -41,7 +42,7 @@ BenchScene makeSampleScene(const SampleSceneSettings& settings, SampleSceneInfo*
   vs.num_threads = settings.num_threads;
   vs.keep_point_indices = true;
   vs.noise_models.clear();
-  std::vector<double> sigma(K, 0.02);
+  std::vector<double> sigma(K, kDefaultRangeSigmaM);
   for (int k = 0; k < K; ++k) {
     const std::optional<LidarNoiseSettings>& given = cap.lidars[k].noise;
     PointNoiseModel model;

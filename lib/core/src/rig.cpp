@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "rigcal/core/cost.h"
+#include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/parallel.h"
 
 namespace rigcal {
@@ -41,7 +42,7 @@ RigProblem::RigProblem(const Features& features, int num_keyframes, int num_lida
   if (s.pose_free.empty()) s.pose_free.assign(num_keyframes_, 1);
   if (s.extrinsic_free.empty()) s.extrinsic_free.assign(num_lidars_, 1);
   if (s.use_lidar.empty()) s.use_lidar.assign(num_lidars_, 1);
-  if (s.noise_sigma_m.empty()) s.noise_sigma_m.assign(num_lidars_, 0.02);
+  if (s.noise_sigma_m.empty()) s.noise_sigma_m.assign(num_lidars_, kDefaultRangeSigmaM);
   s.num_threads = std::max(1, s.num_threads);
   pose_block_.assign(num_keyframes_, -1);
   ext_block_.assign(num_lidars_, -1);
@@ -86,7 +87,7 @@ double RigProblem::featureSigma(const Feature& f) const {
     n += c.cluster.N;
     s2 += c.cluster.N * s * s;
   }
-  return n > 0.0 ? std::sqrt(s2 / n) : 0.02;
+  return n > 0.0 ? std::sqrt(s2 / n) : kDefaultRangeSigmaM;
 }
 
 double RigProblem::cost(const RigState& state) const {

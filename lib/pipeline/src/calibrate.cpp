@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "rigcal/core/cost.h"
+#include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/noise_estimate.h"
 #include "rigcal/core/voxel/association.h"
 #include "rigcal/core/error.h"
@@ -95,7 +96,7 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
   // Initial state.
   RigState initial;
   initial.T_W_B = cap.T_W_B;
-  std::vector<double> sigma(K, 0.02);
+  std::vector<double> sigma(K, kDefaultRangeSigmaM);
   std::vector<bool> noise_given(K, false);
   VoxelSettings vs = settings.association;
   vs.num_threads = settings.num_threads;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/rig.h"
 #include "rigcal/core/stages.h"
 #include "rigcal/core/voxel/association.h"
@@ -69,11 +70,11 @@ CheckReport checkCapture(Capture capture, const CheckSettings& settings, const L
   state.T_W_B = cap.T_W_B;
   state.T_B_L = initialExtrinsics(cap, cs.initial_guess, log, &guesses);
 
-  // One association at the initial state, noise from the config (0.02 m where not given).
+  // One association at the initial state, noise from the config (kDefaultRangeSigmaM where not given).
   VoxelSettings vs = cs.association;
   vs.num_threads = cs.num_threads;
   vs.noise_models.clear();
-  std::vector<double> sigma(K, 0.02);
+  std::vector<double> sigma(K, kDefaultRangeSigmaM);
   for (int k = 0; k < K; ++k) {
     const std::optional<LidarNoiseSettings>& given = cap.lidars[k].noise;
     PointNoiseModel model;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/pose_track.h"
 #include "rigcal/core/scan.h"
 #include "rigcal/core/se3.h"
@@ -19,8 +20,8 @@ enum class CaptureMode { kSweep, kStatic };
 
 /// Per-lidar point noise (DESIGN.md "Covariance"): range noise along the ray, angular across it.
 struct LidarNoiseSettings {
-  double range_sigma_m = 0.02;     ///< s_r [m]
-  double angle_sigma_deg = 0.05;   ///< s_a [deg]
+  double range_sigma_m = kDefaultRangeSigmaM;     ///< s_r [m]
+  double angle_sigma_deg = kDefaultAngleSigmaDeg; ///< s_a [deg]
 };
 
 /// One lidar of a capture, as recorded.

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 
+#include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/se3.h"
 
 namespace rigcal {
@@ -44,7 +45,7 @@ struct PointCluster {
 /// Per-point noise model of a lidar (Supplementary II-F): range noise along the ray and angular
 /// noise across it, Sigma_p = s_r^2 u u^T + (r s_a)^2 (I - u u^T), u = p / |p|, r = |p|.
 struct PointNoiseModel {
-  double range_sigma_m = 0.02;    ///< s_r [m]
+  double range_sigma_m = kDefaultRangeSigmaM;  ///< s_r [m]
   double angle_sigma_rad = 0.0;   ///< s_a [rad]
 
   /// Covariance of a point p given in the lidar frame [m^2].

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/rig.h"
 
 namespace rigcal {
@@ -32,7 +33,7 @@ struct NoiseLevelSettings {
   /// Least redundancy (points minus dof share) a lidar needs to be estimated [-]; with fewer
   /// the fallback is used (its relative standard error is about 1 / sqrt(2 redundancy)).
   double min_redundancy = 50.0;
-  double fallback_sigma_m = 0.02;  ///< [m] for a lidar neither given nor estimable
+  double fallback_sigma_m = kDefaultRangeSigmaM;  ///< [m] for a lidar neither given nor estimable
   /// True when every given sigma is finite, min_redundancy >= 0 and fallback_sigma_m > 0; else
   /// false with the field and the value in *why.
   bool isValid(std::string* why = nullptr) const;

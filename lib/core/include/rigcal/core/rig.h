@@ -43,7 +43,7 @@ struct RigProblemSettings {
   std::vector<char> use_lidar;
   int gauge_keyframe = 0;
   RobustSettings robust;
-  /// Noise sigma per lidar [m] (the robust scale and the covariance's sigma); empty: 0.02 each.
+  /// Noise sigma per lidar [m] (the robust scale and the covariance's sigma); empty: kDefaultRangeSigmaM each.
   std::vector<double> noise_sigma_m;
   int num_threads = 1;  ///< threads for the J/H accumulation (reduction is in a fixed order)
 };

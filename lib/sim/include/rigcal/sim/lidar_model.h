@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/se3.h"
 
 namespace rigcal::sim {
@@ -16,8 +17,8 @@ enum class LidarKind { kSpinning, kRosette };
 enum class FovShape { kCircular, kRectangular };
 
 struct LidarNoise {
-  double range_sigma_m = 0.02;    ///< 1-sigma range noise along the ray [m]
-  double angle_sigma_deg = 0.05;  ///< 1-sigma angular noise of the ray direction, per axis [deg]
+  double range_sigma_m = kDefaultRangeSigmaM;     ///< 1-sigma range noise along the ray [m]
+  double angle_sigma_deg = kDefaultAngleSigmaDeg; ///< 1-sigma angular noise of the ray direction, per axis [deg]
   double dropout = 0.0;           ///< probability that a ray returns nothing [0, 1]
 };
 
