@@ -5,7 +5,11 @@
 #include <cmath>
 #include <string>
 
+#include <fstream>
+#include <sstream>
+
 #include "rigcal/io/config.h"
+#include "rigcal/io/load_capture.h"
 #include "rigcal/core/error.h"
 
 using namespace rigcal;
@@ -24,6 +28,125 @@ std::string errorOf(const std::string& yaml) {
 }
 
 const char* kMinimal = "data: sweep\nbase_lidar: top\nlidars:\n  top: {}\n";
+
+// Field-by-field comparisons of the calibrate sections' structs (a changed default in the struct
+// or in configs/default.yaml fails the one field that changed).
+void expectSame(const IcpSettings& c, const IcpSettings& d, const std::string& where) {
+  SCOPED_TRACE(where);
+  EXPECT_EQ(c.method, d.method);
+  EXPECT_EQ(c.kernel, d.kernel);
+  EXPECT_EQ(c.max_iterations, d.max_iterations);
+  EXPECT_EQ(c.max_correspondence_distance_m, d.max_correspondence_distance_m);
+  EXPECT_EQ(c.gate_rmse_factor, d.gate_rmse_factor);
+  EXPECT_EQ(c.min_correspondence_distance_m, d.min_correspondence_distance_m);
+  EXPECT_EQ(c.huber_delta_m, d.huber_delta_m);
+  EXPECT_EQ(c.trimmed_fraction, d.trimmed_fraction);
+  EXPECT_EQ(c.normal_neighbors, d.normal_neighbors);
+  EXPECT_EQ(c.source_voxel_m, d.source_voxel_m);
+  EXPECT_EQ(c.convergence_rotation_rad, d.convergence_rotation_rad);
+  EXPECT_EQ(c.convergence_translation_m, d.convergence_translation_m);
+  EXPECT_EQ(c.min_correspondences, d.min_correspondences);
+}
+
+void expectSame(const OdometrySettings& c, const OdometrySettings& d, const std::string& where) {
+  SCOPED_TRACE(where);
+  expectSame(c.icp, d.icp, where + ".icp");
+  EXPECT_EQ(c.map_voxel_m, d.map_voxel_m);
+  EXPECT_EQ(c.step_angle_tolerance_deg, d.step_angle_tolerance_deg);
+  EXPECT_EQ(c.min_inlier_share, d.min_inlier_share);
+  EXPECT_EQ(c.candidate_iterations, d.candidate_iterations);
+  EXPECT_EQ(c.candidates_refined, d.candidates_refined);
+  EXPECT_EQ(c.first_step_candidates.size(), d.first_step_candidates.size());
+  EXPECT_EQ(c.expected_step_angle_rad, d.expected_step_angle_rad);
+}
+
+void expectSame(const ScheduleSettings& c, const ScheduleSettings& d) {
+  EXPECT_EQ(c.rounds, d.rounds);
+  EXPECT_EQ(c.stages, d.stages);
+  const LmSettings &cl = c.stage.lm, &dl = d.stage.lm;
+  EXPECT_EQ(cl.max_iterations, dl.max_iterations);
+  EXPECT_EQ(cl.initial_damping, dl.initial_damping);
+  EXPECT_EQ(cl.damping, dl.damping);
+  EXPECT_EQ(cl.diagonal_floor, dl.diagonal_floor);
+  EXPECT_EQ(cl.max_damping, dl.max_damping);
+  EXPECT_EQ(cl.step_tolerance_rad, dl.step_tolerance_rad);
+  EXPECT_EQ(cl.step_tolerance_m, dl.step_tolerance_m);
+  EXPECT_EQ(cl.relative_cost_tolerance, dl.relative_cost_tolerance);
+  EXPECT_EQ(c.stage.robust.kernel, d.stage.robust.kernel);
+  EXPECT_EQ(c.stage.robust.scale, d.stage.robust.scale);
+  EXPECT_EQ(c.stage.pose_stage_max_stddev_rad, d.stage.pose_stage_max_stddev_rad);
+  EXPECT_EQ(c.stage.pose_stage_max_stddev_m, d.stage.pose_stage_max_stddev_m);
+  // Not config keys (calibrate sets them): still equal to the struct's.
+  EXPECT_EQ(c.stage.noise_sigma_m, d.stage.noise_sigma_m);
+  EXPECT_EQ(c.stage.num_threads, d.stage.num_threads);
+  EXPECT_EQ(c.stage.gauge_keyframe, d.stage.gauge_keyframe);
+}
+
+void expectSame(const VoxelSettings& c, const VoxelSettings& d) {
+  EXPECT_EQ(c.root_voxel_size_m, d.root_voxel_size_m);
+  EXPECT_EQ(c.max_depth, d.max_depth);
+  EXPECT_EQ(c.plane_threshold, d.plane_threshold);
+  EXPECT_EQ(c.line_floor, d.line_floor);
+  EXPECT_EQ(c.outlier_sigma, d.outlier_sigma);
+  EXPECT_EQ(c.outlier_iterations, d.outlier_iterations);
+  EXPECT_EQ(c.min_points, d.min_points);
+  EXPECT_EQ(c.min_scans, d.min_scans);
+  EXPECT_EQ(c.edge_features, d.edge_features);
+  EXPECT_EQ(c.keep_point_indices, d.keep_point_indices);
+  EXPECT_EQ(c.num_threads, d.num_threads);
+  EXPECT_EQ(c.grid_reuse_tolerance_m, d.grid_reuse_tolerance_m);
+  ASSERT_EQ(c.schedule.size(), d.schedule.size());
+  for (std::size_t r = 0; r < c.schedule.size(); ++r) {
+    EXPECT_EQ(c.schedule[r].root_voxel_size_m, d.schedule[r].root_voxel_size_m) << "round " << r;
+    EXPECT_EQ(c.schedule[r].plane_threshold, d.schedule[r].plane_threshold) << "round " << r;
+  }
+}
+
+void expectSame(const InitialGuessSettings& c, const InitialGuessSettings& d) {
+  expectSame(c.odometry, d.odometry, "initial_guess.odometry");
+  const HandEyeSettings &ch = c.hand_eye, &dh = d.hand_eye;
+  EXPECT_EQ(ch.min_pair_rotation_deg, dh.min_pair_rotation_deg);
+  EXPECT_EQ(ch.max_pair_rotation_deg, dh.max_pair_rotation_deg);
+  EXPECT_EQ(ch.max_pairs, dh.max_pairs);
+  EXPECT_EQ(ch.eps_times_translation, dh.eps_times_translation);
+  EXPECT_EQ(ch.huber_rotation_deg, dh.huber_rotation_deg);
+  EXPECT_EQ(ch.huber_translation_m, dh.huber_translation_m);
+  EXPECT_EQ(ch.max_iterations, dh.max_iterations);
+  EXPECT_EQ(ch.min_axis_spread, dh.min_axis_spread);
+  EXPECT_EQ(c.overlap_keyframes, d.overlap_keyframes);
+  expectSame(c.overlap_icp, d.overlap_icp, "initial_guess.overlap_icp");
+  EXPECT_EQ(c.base_map_voxel_m, d.base_map_voxel_m);
+  EXPECT_EQ(c.axis_search_step_deg, d.axis_search_step_deg);
+  EXPECT_EQ(c.max_rig_extent_m, d.max_rig_extent_m);
+  EXPECT_EQ(c.max_hand_eye_rotation_rms_deg, d.max_hand_eye_rotation_rms_deg);
+  EXPECT_EQ(c.normal_search_step_deg, d.normal_search_step_deg);
+  EXPECT_EQ(c.normal_search_keyframes, d.normal_search_keyframes);
+  EXPECT_EQ(c.normal_search_cell_deg, d.normal_search_cell_deg);
+  EXPECT_EQ(c.normal_search_candidates, d.normal_search_candidates);
+  EXPECT_EQ(c.normal_search_separation_deg, d.normal_search_separation_deg);
+  EXPECT_EQ(c.overlap_max_rotation_deg, d.overlap_max_rotation_deg);
+  EXPECT_EQ(c.overlap_max_translation_m, d.overlap_max_translation_m);
+  EXPECT_EQ(c.static_search_radius_deg, d.static_search_radius_deg);
+  EXPECT_EQ(c.static_search_step_deg, d.static_search_step_deg);
+  EXPECT_EQ(c.static_candidate_iterations, d.static_candidate_iterations);
+  EXPECT_EQ(c.static_refine_candidates, d.static_refine_candidates);
+  EXPECT_EQ(c.static_score_distance_m, d.static_score_distance_m);
+}
+
+void expectSame(const RigOdometrySettings& c, const RigOdometrySettings& d) {
+  expectSame(c.odometry, d.odometry, "trajectory.odometry");
+  EXPECT_EQ(c.min_base_inlier_share, d.min_base_inlier_share);
+  EXPECT_EQ(c.min_rig_inlier_share, d.min_rig_inlier_share);
+  EXPECT_EQ(c.search_yaw_deg, d.search_yaw_deg);
+  EXPECT_EQ(c.turn_direction, d.turn_direction);
+  EXPECT_EQ(c.max_pair_dt_s, d.max_pair_dt_s);
+}
+
+void expectSame(const CovarianceSettings& c, const CovarianceSettings& d) {
+  EXPECT_EQ(c.max_stddev_rotation_deg, d.max_stddev_rotation_deg);
+  EXPECT_EQ(c.max_stddev_translation_m, d.max_stddev_translation_m);
+  EXPECT_EQ(c.relative_eigen_floor, d.relative_eigen_floor);
+}
 
 }  // namespace
 
@@ -52,6 +175,37 @@ TEST(Config, DefaultYamlDocumentsTheStructDefaults) {
   EXPECT_EQ(c.keyframes.still_angle_deg, d.keyframes.still_angle_deg);
   EXPECT_EQ(c.keyframes.still_distance_m, d.keyframes.still_distance_m);
   EXPECT_EQ(c.threads, d.threads);
+  // The calibrate sections, against default-constructed structs (not against Config's members, so
+  // a default set in Config instead of the struct fails too).
+  expectSame(c.solver, ScheduleSettings{});
+  expectSame(c.association, VoxelSettings{});
+  expectSame(c.initial_guess, InitialGuessSettings{});
+  expectSame(c.trajectory, RigOdometrySettings{});
+  expectSame(c.covariance, CovarianceSettings{});
+  // Every section is written out in the file (a key missing from it would pass the comparison by
+  // keeping the default): the dump of the file equals the dump of the defaults apart from the
+  // example lidars, and the file names each key the dump names.
+  Config defaults = c;
+  defaults.solver = ScheduleSettings{};
+  defaults.association = VoxelSettings{};
+  defaults.initial_guess = InitialGuessSettings{};
+  defaults.trajectory = RigOdometrySettings{};
+  defaults.covariance = CovarianceSettings{};
+  EXPECT_EQ(dumpConfig(c), dumpConfig(defaults));
+  std::ifstream in(std::string(RIGCAL_SOURCE_DIR) + "/configs/default.yaml");
+  std::stringstream file;
+  file << in.rdbuf();
+  const std::string text = "\n" + file.str();
+  std::istringstream dump(dumpConfig(c));
+  int keys = 0;
+  for (std::string line; std::getline(dump, line);) {
+    const std::size_t indent = line.find_first_not_of(' '), colon = line.find(':');
+    if (indent == std::string::npos || line[indent] == '-' || colon == std::string::npos) continue;
+    const std::string key = line.substr(0, colon + 1);  // with its indentation
+    EXPECT_NE(text.find("\n" + key), std::string::npos) << "configs/default.yaml does not write '" << key << "'";
+    ++keys;
+  }
+  EXPECT_GT(keys, 100);
   // The documented example extrinsic: yaw 90 deg maps the lidar's x onto the base's y.
   const LidarSettings& left = *c.lidar("left");
   ASSERT_TRUE(left.initial_extrinsic);
@@ -102,6 +256,135 @@ TEST(Config, DumpRoundTrips) {
   const std::string once = dumpConfig(c);
   const std::string twice = dumpConfig(parseConfig(once, "dump.yaml", "/"));
   EXPECT_EQ(once, twice);
+}
+
+TEST(Config, CalibrateSectionsReachCalibrateSettings) {
+  const Config c = parseConfig(std::string(kMinimal) +
+                                   "solver:\n"
+                                   "  rounds: 2\n"
+                                   "  stages: [extrinsics, joint]\n"
+                                   "  lm: {max_iterations: 7, damping: identity, max_damping: 1e12}\n"
+                                   "  robust: {kernel: cauchy, scale: 2.5}\n"
+                                   "  pose_stage_max_stddev_deg: 0.2\n"
+                                   "association:\n"
+                                   "  max_depth: 4\n"
+                                   "  min_points: 12\n"
+                                   "  edge_features: true\n"
+                                   "  schedule:\n"
+                                   "    - {root_voxel_size_m: 3.0, plane_threshold: 0.05}\n"
+                                   "initial_guess:\n"
+                                   "  odometry: {map_voxel_m: 0.2, icp: {max_iterations: 9}}\n"
+                                   "  hand_eye: {max_pairs: 50, huber_translation_m: 0.05}\n"
+                                   "  overlap_icp: {method: point_to_point, kernel: trimmed}\n"
+                                   "  static_search_step_deg: 20\n"
+                                   "trajectory:\n"
+                                   "  search_yaw_deg: [10, -10]\n"
+                                   "  turn_direction: 1\n"
+                                   "  odometry: {candidates_refined: 2}\n"
+                                   "covariance: {max_stddev_rotation_deg: 0.2, max_stddev_translation_m: 0.02, "
+                                   "relative_eigen_floor: 1e-6}\n"
+                                   "threads: 3\n",
+                               "c.yaml", "/");
+  const CalibrateSettings s = io::calibrateSettings(c);
+  EXPECT_EQ(s.schedule.rounds, 2);
+  EXPECT_EQ(s.schedule.stages, (std::vector<Stage>{Stage::kExtrinsicsOnly, Stage::kJoint}));
+  EXPECT_EQ(s.schedule.stage.lm.max_iterations, 7);
+  EXPECT_EQ(s.schedule.stage.lm.damping, DampingKind::kIdentity);
+  EXPECT_EQ(s.schedule.stage.lm.max_damping, 1e12);
+  EXPECT_EQ(s.schedule.stage.lm.initial_damping, LmSettings{}.initial_damping);  // absent: default
+  EXPECT_EQ(s.schedule.stage.robust.kernel, RobustKernel::kCauchy);
+  EXPECT_EQ(s.schedule.stage.robust.scale, 2.5);
+  EXPECT_DOUBLE_EQ(s.schedule.stage.pose_stage_max_stddev_rad, 0.2 * M_PI / 180.0);
+  EXPECT_EQ(s.association.max_depth, 4);
+  EXPECT_EQ(s.association.min_points, 12);
+  EXPECT_TRUE(s.association.edge_features);
+  ASSERT_EQ(s.association.schedule.size(), 1u);
+  EXPECT_EQ(s.association.schedule[0].root_voxel_size_m, 3.0);
+  EXPECT_EQ(s.association.schedule[0].plane_threshold, 0.05);
+  EXPECT_EQ(s.initial_guess.odometry.map_voxel_m, 0.2);
+  EXPECT_EQ(s.initial_guess.odometry.icp.max_iterations, 9);
+  EXPECT_EQ(s.initial_guess.odometry.icp.method, IcpMethod::kPointToPlane);  // OdometrySettings' default kept
+  EXPECT_EQ(s.initial_guess.hand_eye.max_pairs, 50u);
+  EXPECT_EQ(s.initial_guess.hand_eye.huber_translation_m, 0.05);
+  EXPECT_EQ(s.initial_guess.overlap_icp.method, IcpMethod::kPointToPointFs3r);
+  EXPECT_EQ(s.initial_guess.overlap_icp.kernel, IcpRobustKernel::kTrimmed);
+  EXPECT_EQ(s.initial_guess.overlap_icp.max_correspondence_distance_m,
+            InitialGuessSettings{}.overlap_icp.max_correspondence_distance_m);
+  EXPECT_EQ(s.initial_guess.static_search_step_deg, 20.0);
+  EXPECT_EQ(s.trajectory.search_yaw_deg, (std::vector<double>{10.0, -10.0}));
+  EXPECT_EQ(s.trajectory.turn_direction, 1);
+  EXPECT_EQ(s.trajectory.odometry.candidates_refined, 2);
+  EXPECT_EQ(s.covariance.max_stddev_rotation_deg, 0.2);
+  EXPECT_EQ(s.covariance.max_stddev_translation_m, 0.02);
+  EXPECT_EQ(s.covariance.relative_eigen_floor, 1e-6);
+  EXPECT_EQ(s.num_threads, 3);
+  std::string why;
+  EXPECT_TRUE(s.isValid(&why)) << why;
+  // The dump carries every changed value: it parses back to the same settings and the same dump.
+  const std::string once = dumpConfig(c);
+  const Config back = parseConfig(once, "dump.yaml", "/");
+  EXPECT_EQ(dumpConfig(back), once);
+  EXPECT_EQ(back.solver.stages, c.solver.stages);
+  EXPECT_EQ(back.trajectory.search_yaw_deg, c.trajectory.search_yaw_deg);
+  EXPECT_EQ(back.initial_guess.overlap_icp.kernel, IcpRobustKernel::kTrimmed);
+  EXPECT_EQ(back.association.schedule.size(), 1u);
+  EXPECT_NE(once.find("  rounds: 2\n"), std::string::npos) << once;
+}
+
+TEST(Config, CalibrateSectionErrorsNameFileLineAndKey) {
+  const std::string m = kMinimal;
+  struct Case {
+    std::string yaml, expected;
+  } cases[] = {
+      {m + "solvr: {rounds: 2}\n", "config.yaml:5: solvr: unknown key (did you mean 'solver'?)"},
+      {m + "solver:\n  lm: {max_iteration: 5}\n",
+       "config.yaml:6: solver.lm.max_iteration: unknown key (did you mean 'max_iterations'?)"},
+      {m + "solver:\n  rounds: two\n", "config.yaml:6: solver.rounds: expected an integer, found 'two'"},
+      {m + "solver:\n  rounds: 0\n", "solver.rounds: expected an integer in [1, 1000], found 0"},
+      {m + "solver:\n  stages: [poses, jiont]\n",
+       "config.yaml:6: solver.stages[1]: expected poses, extrinsics or joint, found 'jiont'"},
+      {m + "solver:\n  stages: []\n", "solver.stages: expected at least one stage"},
+      {m + "solver:\n  stages: joint\n", "solver.stages: expected a list, found 'joint'"},
+      {m + "solver:\n  robust: {kernel: tukey}\n", "solver.robust.kernel: expected none, huber or cauchy"},
+      // A cross-field rule of the struct's isValid: a config error at its section.
+      {m + "solver:\n  lm: {initial_damping: 10, max_damping: 1}\n",
+       "config.yaml:6: solver.lm: max_damping must exceed initial_damping"},
+      {m + "association:\n  max_depth: 17\n", "association.max_depth: expected an integer in [0, 16], found 17"},
+      {m + "association:\n  schedule:\n    - {root_voxel_size_m: 2.0, plane_thresh: 0.1}\n",
+       "config.yaml:7: association.schedule[0].plane_thresh: unknown key (did you mean 'plane_threshold'?)"},
+      {m + "association:\n  schedule: [3]\n", "association.schedule[0]: expected {root_voxel_size_m"},
+      {m + "association:\n  outlier_sigma: 0.5\n",
+       "config.yaml:6: association: outlier_sigma must be 0 (off) or at least 1"},
+      {m + "initial_guess:\n  hand_eye: {min_pair_rotation_deg: 30, max_pair_rotation_deg: 20}\n",
+       "config.yaml:6: initial_guess.hand_eye: max_pair_rotation_deg must be in (min_pair_rotation_deg, 180] (is 20)"},
+      {m + "initial_guess:\n  overlap_icp: {min_correspondence_distance_m: 0.8}\n",
+       "initial_guess.overlap_icp: min_correspondence_distance_m must be in [0, max_correspondence_distance_m] (is 0.8)"},
+      {m + "initial_guess:\n  overlap_icp: {method: plane}\n",
+       "initial_guess.overlap_icp.method: expected point_to_point or point_to_plane, found 'plane'"},
+      {m + "initial_guess:\n  odometry:\n    icp: {kernel: [huber]}\n",
+       "config.yaml:7: initial_guess.odometry.icp.kernel: expected none, huber or trimmed, found a list"},
+      {m + "initial_guess:\n  hand_eye: {max_pairs: 1}\n", "initial_guess.hand_eye.max_pairs: expected an integer in [2,"},
+      {m + "trajectory:\n  turn_direction: 2\n", "trajectory.turn_direction: expected an integer in [-1, 1], found 2"},
+      {m + "trajectory:\n  search_yaw_deg: [10, abc]\n",
+       "config.yaml:6: trajectory.search_yaw_deg[1]: expected a number, found 'abc'"},
+      {m + "trajectory:\n  search_yaw_deg: [200]\n", "trajectory.search_yaw_deg[0]: expected a value in [-180, 180]"},
+      {m + "trajectory:\n  odometry: {min_inlier_share: 1.5}\n",
+       "trajectory.odometry.min_inlier_share: expected a value in [0, 1], found 1.5"},
+      {m + "covariance:\n  max_stddev_rotation_deg: 0\n",
+       "config.yaml:6: covariance.max_stddev_rotation_deg: expected a value in (0, 180], found 0"},
+      {m + "covariance:\n  relative_eigen_floor: 1\n",
+       "config.yaml:6: covariance: relative_eigen_floor must be in [0, 1) (is 1)"},
+      {m + "covariance:\n  max_stddev_rotation: 0.1\n",
+       "covariance.max_stddev_rotation: unknown key (did you mean 'max_stddev_rotation_deg'?)"},
+      {m + "covariance: 0.1\n", "config.yaml:5: covariance: expected a map, found '0.1'"},
+      // The line of the field a cross-field rule names.
+      {m + "initial_guess:\n  hand_eye:\n    min_pair_rotation_deg: 30\n    max_pair_rotation_deg: 20\n",
+       "config.yaml:8: initial_guess.hand_eye: max_pair_rotation_deg must be in (min_pair_rotation_deg, 180]"},
+  };
+  for (const Case& c : cases) {
+    const std::string msg = errorOf(c.yaml);
+    EXPECT_NE(msg.find(c.expected), std::string::npos) << "message:  " << msg << "\nexpected: " << c.expected;
+  }
 }
 
 TEST(Config, ErrorsNameFileLineAndKey) {

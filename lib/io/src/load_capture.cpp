@@ -69,6 +69,11 @@ Capture loadCapture(const Config& config, const LogFn& log, const CancelFn& canc
 CalibrateSettings calibrateSettings(const Config& config) {
   CalibrateSettings s;
   s.keyframes = config.keyframes;
+  s.schedule = config.solver;
+  s.association = config.association;
+  s.initial_guess = config.initial_guess;
+  s.trajectory = config.trajectory;
+  s.covariance = config.covariance;
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   s.num_threads = config.threads > 0 ? config.threads : hw;
   return s;

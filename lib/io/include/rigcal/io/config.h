@@ -9,9 +9,13 @@
 // Errors: rigcal::Error(kConfig) "<file>:<line>: <key.path>: <what was expected, what was found>",
 // for unknown keys, wrong types, out-of-range values and missing required keys.
 //
-// Adding a section (association, solver, output, ...): add its settings struct (with defaults) as a
-// member of Config, and one bind function in config.cpp that names each key; keys absent from the
-// file keep the struct's defaults, unknown keys stay errors.
+// Sections solver, association, initial_guess, trajectory and covariance fill the CalibrateSettings
+// structs (io::calibrateSettings); after its keys are read each (sub)section's struct isValid is
+// called, so a cross-field rule is a config error naming the section.
+//
+// Adding a section: add its settings struct (with defaults) as a member of Config, and one bind
+// function in config.cpp that names each key; keys absent from the file keep the struct's
+// defaults, unknown keys stay errors.
 #pragma once
 
 #include <cstddef>
@@ -53,6 +57,11 @@ struct Config {
   std::vector<LidarSettings> lidars;  ///< key `lidars`, in file order
   CaptureSettings capture;
   KeyframeSettings keyframes;
+  ScheduleSettings solver;          ///< section `solver`: rounds, stages, LM, robust weights
+  VoxelSettings association;        ///< section `association`: voxel association and its schedule
+  InitialGuessSettings initial_guess;  ///< section `initial_guess`: automatic initial extrinsics
+  RigOdometrySettings trajectory;   ///< section `trajectory`: initial base trajectory without poses.txt
+  CovarianceSettings covariance;    ///< section `covariance`: limits of a trustworthy extrinsic
   int threads = 0;           ///< worker threads; 0 = all hardware threads
 
   /// The lidar named `name`, or nullptr.
