@@ -30,14 +30,23 @@ void expectInvalid(const std::function<void(CalibrateSettings&)>& change, const 
 }  // namespace
 
 TEST(SettingsValid, DefaultsAreValid) {
+  // Named objects, not temporaries: GCC 12 warns (-Wmaybe-uninitialized) on the std::function of
+  // a value-initialised temporary.
+  const CalibrateSettings calibrate_settings;
+  const ScheduleSettings schedule;
+  const StageSettings stage;
+  const RobustSettings robust;
+  const CovarianceSettings covariance;
+  const NoiseLevelSettings noise;
+  const CheckSettings check;
   std::string why;
-  EXPECT_TRUE(CalibrateSettings{}.isValid(&why)) << why;
-  EXPECT_TRUE(ScheduleSettings{}.isValid(&why)) << why;
-  EXPECT_TRUE(StageSettings{}.isValid(&why)) << why;
-  EXPECT_TRUE(RobustSettings{}.isValid(&why)) << why;
-  EXPECT_TRUE(CovarianceSettings{}.isValid(&why)) << why;
-  EXPECT_TRUE(NoiseLevelSettings{}.isValid(&why)) << why;
-  EXPECT_TRUE(CheckSettings{}.isValid(&why)) << why;
+  EXPECT_TRUE(calibrate_settings.isValid(&why)) << why;
+  EXPECT_TRUE(schedule.isValid(&why)) << why;
+  EXPECT_TRUE(stage.isValid(&why)) << why;
+  EXPECT_TRUE(robust.isValid(&why)) << why;
+  EXPECT_TRUE(covariance.isValid(&why)) << why;
+  EXPECT_TRUE(noise.isValid(&why)) << why;
+  EXPECT_TRUE(check.isValid(&why)) << why;
 }
 
 TEST(SettingsValid, EveryNestedStructIsChecked) {
@@ -92,9 +101,9 @@ TEST(SettingsValid, CheckSettingsNamesTheNestedCalibrate) {
   s.min_planes = -1;
   EXPECT_FALSE(s.isValid(&why));
   EXPECT_NE(why.find("min_planes must be >= 0 (is -1)"), std::string::npos) << why;
-  s = CheckSettings{};
-  s.calibrate.covariance.max_stddev_rotation_deg = -0.1;
-  EXPECT_FALSE(s.isValid(&why));
+  CheckSettings t;
+  t.calibrate.covariance.max_stddev_rotation_deg = -0.1;
+  EXPECT_FALSE(t.isValid(&why));
   EXPECT_NE(why.find("calibrate.covariance.max_stddev_rotation_deg must be > 0"), std::string::npos) << why;
 }
 
