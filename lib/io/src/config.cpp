@@ -1,6 +1,7 @@
-// YAML -> Config. Each section is read through a MapReader that knows its key path, marks the keys
-// it reads and rejects the rest, so an unknown key or a wrong type is always an error naming
-// file, line and key. Absent keys keep the struct's in-class default.
+// YAML -> Config. Each section is read through a MapReader (config_reader.h) that knows its key
+// path, marks the keys it reads and rejects the rest, so an unknown key or a wrong type is always
+// an error naming file, line and key. Absent keys keep the struct's in-class default. The calibrate
+// sections (solver, association, initial_guess, trajectory, covariance) are in config_sections.cpp.
 #include "rigcal/io/config.h"
 
 #include <yaml-cpp/yaml.h>
@@ -12,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "config_reader.h"
 #include "rigcal/core/error.h"
 
 namespace rigcal {
@@ -19,27 +21,9 @@ namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
 
-std::size_t editDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> d(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = d[0];
-    d[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = d[j];
-      d[j] = std::min({d[j] + 1, d[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return d[b.size()];
-}
-
-std::string describe(const YAML::Node& n) {
-  if (n.IsNull()) return "nothing";
-  if (n.IsSequence()) return "a list";
-  if (n.IsMap()) return "a map";
-  return "'" + n.Scalar() + "'";
-}
+using config_detail::describe;
+using config_detail::MapReader;
+using config_detail::num;
 
 // A ROS bag by its name: .mcap, .db3, .bag, or a rosbag2 folder (one holding metadata.yaml).
 bool isBagPath(const std::string& path) {
@@ -48,117 +32,6 @@ bool isBagPath(const std::string& path) {
   std::error_code ec;
   return std::filesystem::is_regular_file(std::filesystem::path(path) / "metadata.yaml", ec);
 }
-
-class MapReader {
- public:
-  MapReader(const YAML::Node& node, std::string path, const std::string& file)
-      : node_(node), path_(std::move(path)), file_(file) {
-    if (!node_.IsMap() && !node_.IsNull()) fail(node_, "expected a map, found " + describe(node_));
-    std::set<std::string> seen;
-    if (node_.IsMap())
-      for (const auto& kv : node_)
-        if (!seen.insert(kv.first.Scalar()).second) fail(kv.first, "duplicate key", kv.first.Scalar());
-  }
-
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& what, const std::string& key = "") const {
-    const std::string full = key.empty() ? path_ : (path_.empty() ? key : path_ + "." + key);
-    const int line = at.Mark().line >= 0 ? at.Mark().line + 1 : 0;
-    throw Error(ErrorKind::kConfig, file_ + ":" + std::to_string(line) + ": " + (full.empty() ? "" : full + ": ") + what);
-  }
-
-  bool has(const std::string& key) const { return node_.IsMap() && static_cast<bool>(constNode()[key]); }
-  std::string keyPath(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  const std::string& file() const { return file_; }
-
-  YAML::Node take(const std::string& key) {
-    used_.insert(key);
-    return node_.IsMap() ? constNode()[key] : YAML::Node();
-  }
-  YAML::Node require(const std::string& key) {
-    if (!has(key)) {
-      // A misspelt required key is reported as what it is, with the key it should be.
-      if (node_.IsMap())
-        for (const auto& kv : node_) {
-          const std::string k = kv.first.Scalar();
-          if (!known_.count(k) && editDistance(k, key) < 3)
-            fail(kv.first, "unknown key (did you mean '" + key + "'?)", k);
-        }
-      fail(node_, "required key '" + key + "' is missing");
-    }
-    return take(key);
-  }
-
-  void number(const std::string& key, double& out, double lo = -HUGE_VAL, double hi = HUGE_VAL, bool open_lo = false) {
-    if (!has(key)) return;
-    const YAML::Node n = take(key);
-    out = asNumber(n, key);
-    if (out < lo || out > hi || (open_lo && out == lo)) {
-      std::ostringstream range;
-      range << (open_lo ? "(" : "[") << lo << ", " << hi << "]";
-      fail(n, "expected a value in " + range.str() + ", found " + n.Scalar(), key);
-    }
-  }
-  void integer(const std::string& key, long long& out, long long lo, long long hi) {
-    if (!has(key)) return;
-    const YAML::Node n = take(key);
-    long long v = 0;
-    if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v)) fail(n, "expected an integer, found " + describe(n), key);
-    if (v < lo || v > hi)
-      fail(n, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], found " + n.Scalar(), key);
-    out = v;
-  }
-  void boolean(const std::string& key, bool& out) {
-    if (!has(key)) return;
-    const YAML::Node n = take(key);
-    bool v = false;
-    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) fail(n, "expected true or false, found " + describe(n), key);
-    out = v;
-  }
-  void text(const std::string& key, std::string& out) {
-    if (!has(key)) return;
-    const YAML::Node n = take(key);
-    if (!n.IsScalar()) fail(n, "expected a string, found " + describe(n), key);
-    out = n.Scalar();
-  }
-  Vec3 vec3(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsSequence() || n.size() != 3) fail(n, "expected a list of 3 numbers, found " + describe(n), key);
-    return Vec3(asNumber(n[0], key), asNumber(n[1], key), asNumber(n[2], key));
-  }
-  double asNumber(const YAML::Node& n, const std::string& key) const {
-    double v = 0.0;
-    if (!n.IsScalar() || n.Tag() == "!" || !YAML::convert<double>::decode(n, v) || !std::isfinite(v))
-      fail(n, "expected a number, found " + describe(n), key);
-    return v;
-  }
-
-  /// Unknown keys are errors (with the nearest known key as a hint).
-  void finish() const {
-    if (!node_.IsMap()) return;
-    for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
-      if (used_.count(key)) continue;
-      std::string hint;
-      std::size_t best = 3;
-      for (const auto& u : known_)
-        if (const std::size_t d = editDistance(key, u); d < best) best = d, hint = " (did you mean '" + u + "'?)";
-      fail(kv.first, "unknown key" + hint, key);
-    }
-  }
-  /// Declares the keys of this section (for the unknown-key hint).
-  void known(std::initializer_list<const char*> keys) { known_.insert(keys.begin(), keys.end()); }
-
-  const YAML::Node& node() const { return node_; }
-  /// Lookup without yaml-cpp's non-const operator[] (which may insert).
-  const YAML::Node& constNode() const { return node_; }
-  const std::string& path() const { return path_; }
-
- private:
-  YAML::Node node_;
-  std::string path_;
-  std::string file_;
-  std::set<std::string> used_;
-  std::set<std::string> known_;
-};
 
 bool isAuto(const YAML::Node& n) { return n.IsScalar() && n.Scalar() == "auto"; }
 
@@ -244,12 +117,14 @@ void bindKeyframes(MapReader& r, KeyframeSettings& k) {
   r.finish();
 }
 
+
 Config bindConfig(const YAML::Node& root, const std::string& file, const std::string& base_dir) {
   Config c;
   c.source_path = file;
   MapReader r(root, "", file);
   if (root.IsNull()) r.fail(root, "empty config: expected at least data, base_lidar and lidars");
-  r.known({"data", "base_lidar", "lidars", "capture", "keyframes", "threads", "poses"});
+  r.known({"data", "poses", "base_lidar", "lidars", "capture", "keyframes", "solver", "association", "initial_guess",
+           "trajectory", "covariance", "threads"});
 
   // `data`: a sweep directory, or one ROS bag (.mcap, .db3, .bag, a rosbag2 folder) or a list of them.
   const YAML::Node data = r.require("data");
@@ -317,6 +192,7 @@ Config bindConfig(const YAML::Node& root, const std::string& file, const std::st
     MapReader kr(r.take("keyframes"), "keyframes", file);
     bindKeyframes(kr, c.keyframes);
   }
+  config_detail::bindCalibrateSections(r, c);
   long long threads = c.threads;
   r.integer("threads", threads, 0, 1024);
   c.threads = static_cast<int>(threads);
@@ -324,11 +200,6 @@ Config bindConfig(const YAML::Node& root, const std::string& file, const std::st
   return c;
 }
 
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 std::string vec(const Vec3& v) { return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]"; }
 
 }  // namespace
@@ -412,6 +283,7 @@ std::string dumpConfig(const Config& c) {
     << "\n  stop_and_go: " << (c.keyframes.stop_and_go ? "true" : "false")
     << "\n  still_angle_deg: " << num(c.keyframes.still_angle_deg)
     << "\n  still_distance_m: " << num(c.keyframes.still_distance_m) << "\n";
+  config_detail::dumpCalibrateSections(o, c);
   o << "threads: " << c.threads << "\n";
   return o.str();
 }

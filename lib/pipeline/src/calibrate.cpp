@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "rigcal/core/cost.h"
+#include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/noise_estimate.h"
 #include "rigcal/core/voxel/association.h"
 #include "rigcal/core/error.h"
@@ -81,6 +82,7 @@ MergedClouds mergeClouds(const KeyframedCapture& capture, const std::vector<SE3>
 }
 
 CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, const LogFn& log) {
+  if (std::string why; !settings.isValid(&why)) throw Error(ErrorKind::kUsage, "invalid settings: " + why);
   const auto t_start = Clock::now();
   CalibrationRun run;
   CalibrationResult& result = run.result;
@@ -94,7 +96,7 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
   // Initial state.
   RigState initial;
   initial.T_W_B = cap.T_W_B;
-  std::vector<double> sigma(K, 0.02);
+  std::vector<double> sigma(K, kDefaultRangeSigmaM);
   std::vector<bool> noise_given(K, false);
   VoxelSettings vs = settings.association;
   vs.num_threads = settings.num_threads;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/rig.h"
 #include "rigcal/core/stages.h"
 #include "rigcal/core/voxel/association.h"
@@ -36,7 +37,23 @@ Vec3 rotationCoveredDeg(const std::vector<SE3>& T_W_B) {
   return (hi - lo) / kDeg;
 }
 
+bool CheckSettings::isValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(min_rotation_deg >= 0.0 && std::isfinite(min_rotation_deg)))
+    return fail("min_rotation_deg must be >= 0 (is " + std::to_string(min_rotation_deg) + ")");
+  if (min_covisible_features < 0)
+    return fail("min_covisible_features must be >= 0 (is " + std::to_string(min_covisible_features) + ")");
+  if (min_planes < 0) return fail("min_planes must be >= 0 (is " + std::to_string(min_planes) + ")");
+  std::string inner;
+  if (!calibrate.isValid(&inner)) return fail("calibrate." + inner);
+  return true;
+}
+
 CheckReport checkCapture(Capture capture, const CheckSettings& settings, const LogFn& log) {
+  if (std::string why; !settings.isValid(&why)) throw Error(ErrorKind::kUsage, "invalid settings: " + why);
   CheckReport rep;
   const CalibrateSettings& cs = settings.calibrate;
   const KeyframedCapture cap = keyframeCapture(std::move(capture), cs, log);
@@ -53,11 +70,11 @@ CheckReport checkCapture(Capture capture, const CheckSettings& settings, const L
   state.T_W_B = cap.T_W_B;
   state.T_B_L = initialExtrinsics(cap, cs.initial_guess, log, &guesses);
 
-  // One association at the initial state, noise from the config (0.02 m where not given).
+  // One association at the initial state, noise from the config (kDefaultRangeSigmaM where not given).
   VoxelSettings vs = cs.association;
   vs.num_threads = cs.num_threads;
   vs.noise_models.clear();
-  std::vector<double> sigma(K, 0.02);
+  std::vector<double> sigma(K, kDefaultRangeSigmaM);
   for (int k = 0; k < K; ++k) {
     const std::optional<LidarNoiseSettings>& given = cap.lidars[k].noise;
     PointNoiseModel model;
