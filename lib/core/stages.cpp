@@ -1,9 +1,9 @@
 #include "core/stages.h"
 
-#include <Eigen/Eigenvalues>
-
 #include <chrono>
 #include <numeric>
+
+#include "core/connectivity.h"
 
 namespace rigcal {
 
@@ -41,20 +41,10 @@ std::vector<char> basePinnedKeyframes(const Features& features, int M, int K, Ri
                                       const RigState& state, double max_stddev_rad, double max_stddev_m) {
   RigProblem problem(features, M, K, ps);
   problem.updateWeights(state);
-  double cost;
-  Eigen::VectorXd J;
-  Eigen::MatrixXd H;
-  problem.linearize(state, &cost, &J, &H, /*information_scaling=*/true);
-  Vec6 lim;
-  lim << Vec3::Constant(max_stddev_rad), Vec3::Constant(max_stddev_m);
-  std::vector<char> pinned(M, 0);
-  for (int j = 0; j < M; ++j) {
-    const int i = problem.poseIndex(j);
-    if (i < 0) continue;
-    const Mat6 S = lim.asDiagonal() * H.block<6, 6>(i, i) * lim.asDiagonal();
-    pinned[j] = Eigen::SelfAdjointEigenSolver<Mat6>(S, Eigen::EigenvaluesOnly).eigenvalues()(0) >= 1.0;
-  }
-  return pinned;
+  ConnectivitySettings cs;
+  cs.max_stddev_rotation_deg = max_stddev_rad * 180.0 / M_PI;
+  cs.max_stddev_translation_m = max_stddev_m;
+  return keyframeConnectivity(problem, state, cs).pinned;
 }
 
 StageRun runStage(Stage stage, const Features& features, int M, int K, const StageSettings& s,

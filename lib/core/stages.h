@@ -26,7 +26,7 @@ struct StageSettings {
   /// elsewhere) or free.
   std::vector<char> pose_free;
   std::vector<char> extrinsic_free;  ///< empty: all but the base
-  /// Stage 1 moves only the poses basePinnedKeyframes accepts at these conditional limits.
+  /// Stage 1 moves only the poses basePinnedKeyframes accepts at these marginal limits.
   double pose_stage_max_stddev_rad = 0.1 * M_PI / 180.0;  ///< [rad]
   double pose_stage_max_stddev_m = 0.01;                   ///< [m]
 };
@@ -60,12 +60,16 @@ using AssociateFn = std::function<Features(const RigState& state, int round)>;
 /// leaves the others to the joint stage, where every lidar's clusters connect them.
 std::vector<char> baseConnectedKeyframes(const Features& features, int num_keyframes, int gauge_keyframe);
 
-/// Keyframes whose pose the base lidar's own features pin in all six directions: the 6x6 block of
-/// the base-only Laplace information of pose j (the others held), scaled by the limits, has its
-/// smallest eigenvalue >= 1, i.e. a conditional 1-sigma within max_stddev_rad / max_stddev_m in
-/// every direction. A narrow base (a 38 deg cone that sees a wall, the floor and the ceiling)
-/// leaves a keyframe free to slide along the wall; stage 1 would move it there, and the joint
-/// stage, where every lidar pins it, could not bring it back. `problem_settings`: base only.
+/// Keyframes whose pose the base lidar's own features pin in all six directions, relative to the
+/// gauge and jointly with every other free pose: the marginal covariance of the pose in the
+/// base-only Laplace information of all free poses (keyframeConnectivity, connectivity.h) has a
+/// 1-sigma within max_stddev_rad / max_stddev_m in every direction. A narrow base (a 38 deg cone
+/// that sees a wall, the floor and the ceiling) leaves a keyframe free to slide along the wall, and
+/// a group of keyframes tied to the rest by a few base features across a gap between stops (a
+/// floor plane) is pinned inside itself but free to slide as a whole: the conditional test (each
+/// pose with the others held) passes every pose of such a group, the marginal one none. Stage 1
+/// would move them there, and the joint stage, re-associating at the displaced state, could not
+/// bring them back. `problem_settings`: base only; its pose_free says which poses are tested.
 std::vector<char> basePinnedKeyframes(const Features& features, int num_keyframes, int num_lidars,
                                       RigProblemSettings problem_settings, const RigState& state,
                                       double max_stddev_rad, double max_stddev_m);

@@ -14,6 +14,7 @@
 #include "io/error.h"
 #include "io/outputs.h"
 #include "pipeline/initial_guess.h"
+#include "pipeline/trajectory_check.h"
 #include "io/report.h"
 #include "io/results_io.h"
 
@@ -206,6 +207,12 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   // 4-7x too small (NEES 35-45 vs the 99% bound 16.8): there the error is dominated by the
   // association (voxel cuts, trimming), not by point noise. It is kept alongside, not reported.
   const ExtrinsicCovariance cov = extrinsicCovariance(problem, state, settings.covariance);
+  // The re-check every stage relies on: does this association, with every lidar, hold each pose?
+  const TrajectoryCheck trajectory = checkTrajectory(problem, state, cap.keyframe_stamps_ns, settings.trajectory);
+  if (log)
+    log(std::string("trajectory check: ") + (trajectory.ok ? "every pose held" : "NOT every pose held") +
+        ", largest marginal pose 1-sigma " + fmt(trajectory.worst_stddev_rotation_deg) + " deg / " +
+        fmt(1e3 * trajectory.worst_stddev_translation_m) + " mm");
 
   result.base_lidar = cap.lidars[0].name;
   result.keyframe_stamps_ns = cap.keyframe_stamps_ns;
@@ -264,6 +271,8 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   throwIfCancelled(settings.cancelled, "after the covariance");
   for (const auto& w : cap.warnings) result.warnings.push_back(w);
   if (!sr.converged) result.warnings.push_back("the last joint stage did not converge");
+  for (const auto& w : trajectory.warnings) result.warnings.push_back("trajectory: " + w);
+  if (!trajectory.ok) degenerate = true;
   result.status = degenerate ? CalibrationStatus::kDegenerate
                              : sr.converged ? CalibrationStatus::kOk : CalibrationStatus::kNotConverged;
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/calibration_result.h"
+#include "core/connectivity.h"
 #include "core/covariance.h"
 #include "core/stages.h"
 #include "core/voxel/voxel_settings.h"
@@ -20,6 +21,9 @@ struct CalibrateSettings {
   ScheduleSettings schedule;           ///< rounds x stages, LM settings
   VoxelSettings association;           ///< voxel association (noise models filled from the config)
   CovarianceSettings covariance;       ///< observability limits
+  /// Final trajectory check: a keyframe pose whose marginal 1-sigma at the solution exceeds these
+  /// limits makes the result `degenerate` (pipeline/trajectory_check.h).
+  ConnectivitySettings trajectory;
   InitialGuessSettings initial_guess;  ///< automatic initial extrinsics (`auto`, static captures)
   int num_threads = 1;
   /// Cancellation (SIGINT in the app): polled between scan files, at every stage boundary and
