@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "io/config.h"
 #include "io/error.h"
+#include "io/reference_extrinsics.h"
 #include "io/results_io.h"
 #include "pipeline/calibrate.h"
 #include "pipeline/regress.h"
@@ -30,6 +31,7 @@ struct CalibrateOptions {
   std::string log_level = "info";
   std::string baseline;       ///< results.yaml (or folder) to regress OUT against; empty: none
   std::string regress_json;   ///< write the regression JSON here; empty: none
+  std::string reference;      ///< reference extrinsics for the map section; empty: none
   RegressSettings regress;
 };
 
@@ -60,6 +62,15 @@ int runCalibrateOnce(const CalibrateOptions& o) {
                   "base_lidar is '" + baseline.base_lidar + "' but the config's base_lidar is '" + config.base_lidar +
                       "': the extrinsics would be in different frames");
     CalibrateSettings settings;
+    if (!o.reference.empty()) {
+      const io::ReferenceExtrinsics ref = io::readReferenceExtrinsics(o.reference);
+      if (!ref.base_lidar.empty() && ref.base_lidar != config.base_lidar)
+        throw Error(ErrorKind::kData, o.reference,
+                    "base_lidar is '" + ref.base_lidar + "' but the config's base_lidar is '" + config.base_lidar +
+                        "': the extrinsics would be in different frames");
+      settings.reference_extrinsics = ref.T_base_lidar;
+      settings.reference_source = o.reference;
+    }
     installInterruptHandler();
     settings.cancelled = [] { return interruptRequested(); };
     const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -143,6 +154,10 @@ Command registerCalibrate(CLI::App& parent) {
   app->add_option("--baseline", o->baseline,
                   "results.yaml (or its folder) to compare OUT with: has a lidar moved? (docs/reliability.md)");
   addRegressOptions(app, &o->regress);
+  app->add_option("--reference", o->reference,
+                  "extrinsics to compare the map quality with on the result's poses (a results.yaml, or any\n"
+                  "YAML with lidars.<name>.T_base_lidar or translation_m + rpy_deg; docs/usage.md)")
+      ->check(CLI::ExistingFile);
   app->add_option("--regress-json", o->regress_json, "also write the regression as JSON to this file (not in OUT)");
   app->add_option("--log-level", o->log_level, "trace|debug|info|warn|error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));

@@ -75,6 +75,23 @@ struct StageHistory {
   double seconds = 0.0;                    ///< wall time of the stage (its association + solve) [s]
 };
 
+/// Crispness of the merged map (all points of every lidar and keyframe) at one set of extrinsics
+/// on the result's poses (pipeline/map_quality.h): the real-data accuracy measure.
+struct MapQuality {
+  std::string extrinsics;             ///< "result", "initial" or "reference"
+  int planes = 0;                     ///< planar voxels seen by two or more lidars
+  double median_thickness_m = 0.0;    ///< median RMS thickness of those planes [m]
+  double rms_thickness_m = 0.0;       ///< RMS over those planes of their RMS thickness [m]
+  std::int64_t occupied_cells = 0;    ///< occupied cells of the merged map
+};
+
+struct MapQualityReport {
+  double plane_voxel_m = 0.0;         ///< edge of the plane voxels [m] (0: not computed)
+  double cell_m = 0.0;                ///< edge of the occupancy cells [m]
+  std::string reference;              ///< file the "reference" extrinsics came from ("" if none)
+  std::vector<MapQuality> entries;    ///< result first, then initial, then reference
+};
+
 struct CalibrationResult {
   std::string rigcal_version = "0.1.0";
   CalibrationStatus status = CalibrationStatus::kOk;
@@ -95,6 +112,7 @@ struct CalibrationResult {
   /// Per-feature RMS thickness [m] before and after, for the histogram.
   std::vector<double> thickness_before_m, thickness_after_m;
   std::map<std::string, std::string> config_echo;  ///< resolved config, key -> value, for the report
+  MapQualityReport map;                    ///< merged-map crispness (empty entries: not computed)
 };
 
 }  // namespace rigcal

@@ -153,6 +153,12 @@ std::string report::html(const CalibrationResult& r, const MergedClouds& before,
            "1-sigma in frame a.</p>\n" + table(pairsTable(r));
   }
   out += "<h2>Residuals</h2>\n" + table(residualTable(r)) + table(thicknessTable(r)) + figures(figs, "thickness");
+  if (!r.map.entries.empty())
+    out += "<h2>Map quality</h2>\n<p>Merged map of every point on the result's poses: shared planes are " +
+           esc(fixedText(r.map.plane_voxel_m, 2)) + " m cubes seen by two or more lidars, occupied cells " +
+           esc(fixedText(r.map.cell_m, 2)) + " m" +
+           (r.map.reference.empty() ? std::string() : "; reference: " + esc(r.map.reference)) + ".</p>\n" +
+           table(mapTable(r));
   out += "<h2>Co-visibility</h2>\n<p class=\"note\">Features shared by two lidars; diagonal: features of the "
          "lidar.</p>\n" + table(covisibilityTable(r));
   out += "<h2>Cost per iteration</h2>\n" + figures(figs, "cost");

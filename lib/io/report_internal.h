@@ -87,6 +87,7 @@ Table summaryTable(const CalibrationResult& result);
 Table covisibilityTable(const CalibrationResult& result);
 Table residualTable(const CalibrationResult& result);   ///< per lidar
 Table thicknessTable(const CalibrationResult& result);  ///< per-feature thickness statistics
+Table mapTable(const CalibrationResult& result);        ///< map quality per set of extrinsics
 Table runtimeTable(const CalibrationResult& result);
 Table planesTable(const std::vector<SharedPlane>& planes);
 Table pairsTable(const CalibrationResult& result);

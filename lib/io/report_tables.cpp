@@ -69,6 +69,16 @@ Table thicknessTable(const CalibrationResult& r) {
   return t;
 }
 
+Table mapTable(const CalibrationResult& r) {
+  Table t;
+  t.header = {"extrinsics (on the result's poses)", "shared planes", "median thickness [mm]", "RMS thickness [mm]",
+              "occupied cells"};
+  for (const MapQuality& e : r.map.entries)
+    t.rows.push_back({e.extrinsics, std::to_string(e.planes), mm(e.median_thickness_m), mm(e.rms_thickness_m),
+                      std::to_string(e.occupied_cells)});
+  return t;
+}
+
 Table covisibilityTable(const CalibrationResult& r) {
   Table t;
   t.header = {"features shared"};

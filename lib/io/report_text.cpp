@@ -154,6 +154,12 @@ std::string reportText(const CalibrationResult& r, const std::vector<SharedPlane
   }
   out += "RESIDUALS (RMS point-to-plane distance of each lidar's points)\n" + aligned(report::residualTable(r)) + "\n";
   out += "PLANE THICKNESS (RMS point-to-plane distance of each feature)\n" + aligned(report::thicknessTable(r)) + "\n";
+  if (!r.map.entries.empty()) {
+    std::string what = "MAP QUALITY (merged map of every point; planes: " + fixedText(r.map.plane_voxel_m, 2) +
+                       " m cubes seen by two or more lidars; cells: " + fixedText(r.map.cell_m, 2) + " m)";
+    if (!r.map.reference.empty()) what += "\n  reference: " + r.map.reference;
+    out += what + "\n" + aligned(report::mapTable(r)) + "\n";
+  }
   if (!r.thickness_before_m.empty() || !r.thickness_after_m.empty()) {
     out += "PLANE-THICKNESS HISTOGRAM (features per bin; # before, = after)\n" +
            histogramLines(report::histogramOf(r.thickness_before_m, r.thickness_after_m, 20)) + "\n";

@@ -200,6 +200,27 @@ void readQuality(const Reader& rd, const YAML::Node& q, CalibrationResult* r) {
   r->warnings = rd.strings(rd.need(q, "quality", "warnings"), "quality.warnings");
 }
 
+// The optional `map` section (map quality per set of extrinsics).
+void readMap(const Reader& rd, const YAML::Node& m, CalibrationResult* r) {
+  if (!m) return;
+  if (!m.IsMap()) rd.fail(m, "map", "expected a map");
+  r->map.plane_voxel_m = rd.get<double>(m, "map", "plane_voxel_m", "a number [m]");
+  r->map.cell_m = rd.get<double>(m, "map", "cell_m", "a number [m]");
+  r->map.reference = rd.getOr<std::string>(m, "map", "reference_file", "a string", "");
+  for (const char* label : {"result", "initial", "reference"}) {
+    const YAML::Node e = m[label];
+    if (!e) continue;
+    const std::string ctx = std::string("map.") + label;
+    MapQuality q;
+    q.extrinsics = label;
+    q.planes = rd.get<int>(e, ctx, "planes", "an integer");
+    q.median_thickness_m = rd.get<double>(e, ctx, "median_thickness_m", "a number [m]");
+    q.rms_thickness_m = rd.get<double>(e, ctx, "rms_thickness_m", "a number [m]");
+    q.occupied_cells = rd.get<std::int64_t>(e, ctx, "occupied_cells", "an integer");
+    r->map.entries.push_back(q);
+  }
+}
+
 void readDetails(const Reader& rd, const YAML::Node& d, CalibrationResult* r) {
   if (!d) return;
   if (!d.IsMap()) rd.fail(d, "details", "expected a map");
@@ -334,6 +355,7 @@ CalibrationResult readResults(const std::string& path) {
     for (std::size_t i = 0; i < pairs.size(); ++i) r.pairs.push_back(readPair(rd, pairs[i], i));
   }
   readQuality(rd, rd.need(root, "", "quality"), &r);
+  readMap(rd, root["map"], &r);
   readDetails(rd, root["details"], &r);
 
   const std::filesystem::path poses = std::filesystem::path(path).parent_path() / "poses.txt";

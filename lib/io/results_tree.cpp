@@ -102,6 +102,24 @@ Json qualityTree(const CalibrationResult& r) {
           {"warnings", warnings}};
 }
 
+Json mapTree(const MapQualityReport& m) {
+  Json j = Json::object();
+  j["convention"] =
+      "merged map of every point on the result's poses, with each entry's extrinsics: planes = cubes of "
+      "plane_voxel_m where two or more lidars put min. 10 points each and all points form a plane; "
+      "thickness = RMS point-to-plane distance per plane; occupied_cells = cubes of cell_m holding a point";
+  j["plane_voxel_m"] = m.plane_voxel_m;
+  j["cell_m"] = m.cell_m;
+  if (!m.reference.empty()) j["reference_file"] = m.reference;
+  for (const MapQuality& e : m.entries) {
+    j[e.extrinsics] = {{"planes", e.planes},
+                       {"median_thickness_m", e.median_thickness_m},
+                       {"rms_thickness_m", e.rms_thickness_m},
+                       {"occupied_cells", e.occupied_cells}};
+  }
+  return j;
+}
+
 Json detailsTree(const CalibrationResult& r) {
   Json d = Json::object();
   d["keyframe_stamps_ns"] = r.keyframe_stamps_ns;
@@ -233,6 +251,7 @@ nlohmann::ordered_json resultsTree(const CalibrationResult& r) {
   for (const LidarPairResult& p : r.pairs) pairs.push_back(pairTree(p));
   j["pairs"] = pairs;
   j["quality"] = qualityTree(r);
+  if (!r.map.entries.empty()) j["map"] = mapTree(r.map);
   j["details"] = detailsTree(r);
   return j;
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <thread>
 
 #include "core/cost.h"
 #include "core/noise_estimate.h"
@@ -275,6 +276,46 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   if (!trajectory.ok) degenerate = true;
   result.status = degenerate ? CalibrationStatus::kDegenerate
                              : sr.converged ? CalibrationStatus::kOk : CalibrationStatus::kNotConverged;
+
+  // Map quality on the result's poses: the result's, the initial and the reference extrinsics.
+  const auto t_map = Clock::now();
+  result.map.plane_voxel_m = settings.map_quality.plane_voxel_m;
+  result.map.cell_m = settings.map_quality.cell_m;
+  std::vector<std::pair<std::string, std::vector<SE3>>> extrinsic_sets = {{"result", state.T_B_L},
+                                                                           {"initial", initial.T_B_L}};
+  if (!settings.reference_extrinsics.empty()) {
+    std::vector<SE3> reference(K, SE3::Identity());
+    for (int k = 1; k < K; ++k) {
+      const auto it = settings.reference_extrinsics.find(cap.lidars[k].name);
+      if (it == settings.reference_extrinsics.end())
+        throw Error(ErrorKind::kData, settings.reference_source,
+                    "lidars." + cap.lidars[k].name + ": missing from the reference");
+      reference[k] = it->second;
+    }
+    result.map.reference = settings.reference_source;
+    extrinsic_sets.emplace_back("reference", reference);
+  }
+  // One set per worker thread (each a pass over every point; results in set order).
+  result.map.entries.resize(extrinsic_sets.size());
+  const auto evaluate = [&](std::size_t i) {
+    result.map.entries[i] = mapQuality(cap, state.T_W_B, extrinsic_sets[i].second, settings.map_quality,
+                                       extrinsic_sets[i].first);
+  };
+  const std::size_t workers = std::min<std::size_t>(extrinsic_sets.size(), std::max(1, settings.num_threads));
+  std::vector<std::thread> threads;
+  for (std::size_t w = 1; w < workers; ++w)
+    threads.emplace_back([&, w] {
+      for (std::size_t i = w; i < extrinsic_sets.size(); i += workers) evaluate(i);
+    });
+  for (std::size_t i = 0; i < extrinsic_sets.size(); i += workers) evaluate(i);
+  for (auto& t : threads) t.join();
+  for (const auto& e : result.map.entries)
+    if (log)
+      log("map quality (" + e.extrinsics + " extrinsics): shared-plane thickness median " +
+          fmt(1e3 * e.median_thickness_m) + " mm, RMS " + fmt(1e3 * e.rms_thickness_m) + " mm over " +
+          std::to_string(e.planes) + " planes; " + std::to_string(e.occupied_cells) + " occupied cells");
+  result.runtime.push_back({"map quality", since(t_map)});
+  throwIfCancelled(settings.cancelled, "after the map quality");
 
   const auto t_merge = Clock::now();
   run.before = mergeClouds(cap, initial.T_W_B, initial.T_B_L);

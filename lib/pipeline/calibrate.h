@@ -2,6 +2,7 @@
 // result, and the files of OUT written all at once (never a partial or mixed OUT).
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "io/merged_cloud.h"
 #include "pipeline/capture.h"
 #include "pipeline/initial_guess.h"
+#include "pipeline/map_quality.h"
 
 namespace rigcal {
 
@@ -24,6 +26,12 @@ struct CalibrateSettings {
   /// Final trajectory check: a keyframe pose whose marginal 1-sigma at the solution exceeds these
   /// limits makes the result `degenerate` (pipeline/trajectory_check.h).
   ConnectivitySettings trajectory;
+  MapQualitySettings map_quality;      ///< the `map` section of the results
+  /// Extrinsics of a reference calibration by lidar name (`rigcal calibrate --reference FILE`),
+  /// whose map quality is computed on the result's poses beside the result's; empty: none. Every
+  /// lidar but the base must be present. reference_source names where they came from.
+  std::map<std::string, SE3> reference_extrinsics;
+  std::string reference_source;
   InitialGuessSettings initial_guess;  ///< automatic initial extrinsics (`auto`, static captures)
   int num_threads = 1;
   /// Cancellation (SIGINT in the app): polled between scan files, at every stage boundary and

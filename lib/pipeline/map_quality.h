@@ -1,0 +1,34 @@
+// Map quality: how crisp is the merged map of every lidar's points at a set of extrinsics on the
+// result's poses? Real captures have no survey truth, so this is their accuracy measure
+// (docs/algorithms.md "Map quality"). Two numbers, both computed on every valid point of every
+// (keyframe, lidar) scan, in memory:
+// - shared-plane thickness: the points in world-aligned cubes of plane_voxel_m; a cube counts when
+//   at least two lidars each put min_points_per_lidar points in it and all its points together form
+//   a plane (lambda_3 / lambda_2 < plane_threshold, eigenvalues of their scatter); its thickness is
+//   sqrt(lambda_3), the RMS distance of the points to their plane. Median and RMS over the cubes.
+//   Misaligned lidars make shared planes thick (or, beyond the threshold, drop them).
+// - occupied cells: world-aligned cubes of cell_m holding at least one point. A displaced scan or
+//   group of keyframes draws ghost walls, which occupy extra cells.
+#pragma once
+
+#include <vector>
+
+#include "core/calibration_result.h"
+#include "core/se3.h"
+#include "pipeline/capture.h"
+
+namespace rigcal {
+
+struct MapQualitySettings {
+  double plane_voxel_m = 0.5;    ///< edge of the plane cubes [m]
+  int min_points_per_lidar = 10; ///< points a lidar must put in a cube to count as seeing it [-]
+  double plane_threshold = 0.04; ///< lambda_3 / lambda_2 below this is a plane [-] (BALM2's gamma)
+  double cell_m = 0.1;           ///< edge of the occupancy cells [m]
+};
+
+/// The map quality of the capture at base poses T_W_B (per keyframe) and extrinsics T_B_L (per
+/// lidar, capture order); `extrinsics` labels the entry.
+MapQuality mapQuality(const Capture& capture, const std::vector<SE3>& T_W_B, const std::vector<SE3>& T_B_L,
+                      const MapQualitySettings& settings, const std::string& extrinsics);
+
+}  // namespace rigcal
