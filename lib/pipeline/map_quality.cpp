@@ -59,22 +59,28 @@ MapQuality mapQuality(const Capture& capture, const std::vector<SE3>& T_W_B, con
     for (std::size_t i = 0; i < l.scans.size(); ++i) {
       const SE3 G = T_W_B[static_cast<std::size_t>(l.keyframe[i])] * T_B_L[static_cast<std::size_t>(k)];
       const auto& pts = l.scans[i].points;
+      std::uint64_t last_key = ~std::uint64_t{0};
+      int last = -1;  // consecutive points mostly share a cube: skip the hash for them
       for (Eigen::Index c = 0; c < pts.cols(); ++c) {
         const Vec3 p = G * pts.col(c).cast<double>();
         cells.push_back(cubeKey(p, s.cell_m));
         const std::uint64_t key = cubeKey(p, s.plane_voxel_m);
-        const auto [it, added] = cube_of.try_emplace(key, static_cast<int>(cubes.size()));
-        if (added) {
-          cubes.emplace_back();
-          cubes.back().centre = cubeCentre(key, s.plane_voxel_m);
-          counts.resize(counts.size() + static_cast<std::size_t>(K), 0);
+        if (key != last_key) {
+          const auto [it, added] = cube_of.try_emplace(key, static_cast<int>(cubes.size()));
+          if (added) {
+            cubes.emplace_back();
+            cubes.back().centre = cubeCentre(key, s.plane_voxel_m);
+            counts.resize(counts.size() + static_cast<std::size_t>(K), 0);
+          }
+          last_key = key;
+          last = it->second;
         }
-        Cube& cube = cubes[static_cast<std::size_t>(it->second)];
+        Cube& cube = cubes[static_cast<std::size_t>(last)];
         const Vec3 d = p - cube.centre;
         cube.P += d * d.transpose();
         cube.v += d;
         cube.N += 1.0;
-        ++counts[static_cast<std::size_t>(it->second) * static_cast<std::size_t>(K) + static_cast<std::size_t>(k)];
+        ++counts[static_cast<std::size_t>(last) * static_cast<std::size_t>(K) + static_cast<std::size_t>(k)];
       }
     }
   }
