@@ -10,6 +10,7 @@
 #include "core/connectivity.h"
 #include "core/covariance.h"
 #include "core/stages.h"
+#include "pipeline/trajectory_check.h"
 #include "support/synthetic_rig.h"
 
 using namespace rigcal;
@@ -160,4 +161,22 @@ TEST(KeyframeConnectivity, GroupWithoutSharedFeaturesIsAnotherComponent) {
   EXPECT_FALSE(c.ok());
   ASSERT_EQ(c.looseGroups().size(), 1u);
   EXPECT_EQ(c.looseGroups()[0], std::make_pair(6, 7));
+}
+
+// The pipeline's wording: one warning per loose run of keyframes, named by index and stamp.
+TEST(TrajectoryCheck, NamesTheLooseGroupByStamp) {
+  test::SyntheticRig rig = test::makeSyntheticRig(spec());
+  tieGroupByOneOrientation(&rig, 4);
+  RigProblemSettings ps;
+  ps.use_lidar = {1, 0};
+  ps.extrinsic_free = {0, 0};
+  RigProblem problem(rig.features, 8, 2, ps);
+  problem.updateWeights(rig.truth);
+  std::vector<std::int64_t> stamps;
+  for (int j = 0; j < 8; ++j) stamps.push_back(1'000'000'000LL * (j + 1));
+  const TrajectoryCheck t = checkTrajectory(problem, rig.truth, stamps, {});
+  EXPECT_FALSE(t.ok);
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_NE(t.warnings[0].find("keyframes 4-7 (5.000 s to 8.000 s)"), std::string::npos) << t.warnings[0];
+  EXPECT_GT(t.worst_stddev_translation_m, 0.01);
 }
