@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <thread>
 
 #include "rigcal/core/cost.h"
 #include "rigcal/core/noise_defaults.h"
@@ -11,6 +12,7 @@
 #include "rigcal/core/voxel/association.h"
 #include "rigcal/core/error.h"
 #include "rigcal/pipeline/initial_guess.h"
+#include "rigcal/pipeline/trajectory_check.h"
 
 namespace rigcal {
 
@@ -204,6 +206,12 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
   // 4-7x too small (NEES 35-45 vs the 99% bound 16.8): there the error is dominated by the
   // association (voxel cuts, trimming), not by point noise. It is kept alongside, not reported.
   const ExtrinsicCovariance cov = extrinsicCovariance(problem, state, settings.covariance);
+  // The re-check every stage relies on: does this association, with every lidar, hold each pose?
+  const TrajectoryCheck trajectory = checkTrajectory(problem, state, cap.keyframe_stamps_ns, settings.trajectory_check);
+  if (log)
+    log(std::string("trajectory check: ") + (trajectory.ok ? "every pose held" : "NOT every pose held") +
+        ", largest marginal pose 1-sigma " + fmt(trajectory.worst_stddev_rotation_deg) + " deg / " +
+        fmt(1e3 * trajectory.worst_stddev_translation_m) + " mm");
 
   result.base_lidar = cap.lidars[0].name;
   result.keyframe_stamps_ns = cap.keyframe_stamps_ns;
@@ -262,8 +270,50 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
   throwIfCancelled(settings.cancelled, "after the covariance");
   for (const auto& w : cap.warnings) result.warnings.push_back(w);
   if (!sr.converged) result.warnings.push_back("the last joint stage did not converge");
+  for (const auto& w : trajectory.warnings) result.warnings.push_back("trajectory: " + w);
+  if (!trajectory.ok) degenerate = true;
   result.status = degenerate ? CalibrationStatus::kDegenerate
                              : sr.converged ? CalibrationStatus::kOk : CalibrationStatus::kNotConverged;
+
+  // Map quality on the result's poses: the result's, the initial and the reference extrinsics.
+  const auto t_map = Clock::now();
+  result.map.plane_voxel_m = settings.map_quality.plane_voxel_m;
+  result.map.cell_m = settings.map_quality.cell_m;
+  std::vector<std::pair<std::string, std::vector<SE3>>> extrinsic_sets = {{"result", state.T_B_L},
+                                                                           {"initial", initial.T_B_L}};
+  if (!settings.reference_extrinsics.empty()) {
+    std::vector<SE3> reference(K, SE3::Identity());
+    for (int k = 1; k < K; ++k) {
+      const auto it = settings.reference_extrinsics.find(cap.lidars[k].name);
+      if (it == settings.reference_extrinsics.end())
+        throw Error(ErrorKind::kData, settings.reference_source,
+                    "lidars." + cap.lidars[k].name + ": missing from the reference");
+      reference[k] = it->second;
+    }
+    result.map.reference = settings.reference_source;
+    extrinsic_sets.emplace_back("reference", reference);
+  }
+  // One set per worker thread (each a pass over every point; results in set order).
+  result.map.entries.resize(extrinsic_sets.size());
+  const auto evaluate = [&](std::size_t i) {
+    result.map.entries[i] = mapQuality(cap, state.T_W_B, extrinsic_sets[i].second, settings.map_quality,
+                                       extrinsic_sets[i].first);
+  };
+  const std::size_t workers = std::min<std::size_t>(extrinsic_sets.size(), std::max(1, settings.num_threads));
+  std::vector<std::thread> threads;
+  for (std::size_t w = 1; w < workers; ++w)
+    threads.emplace_back([&, w] {
+      for (std::size_t i = w; i < extrinsic_sets.size(); i += workers) evaluate(i);
+    });
+  for (std::size_t i = 0; i < extrinsic_sets.size(); i += workers) evaluate(i);
+  for (auto& t : threads) t.join();
+  for (const auto& e : result.map.entries)
+    if (log)
+      log("map quality (" + e.extrinsics + " extrinsics): shared-plane thickness median " +
+          fmt(1e3 * e.median_thickness_m) + " mm, RMS " + fmt(1e3 * e.rms_thickness_m) + " mm over " +
+          std::to_string(e.planes) + " planes; " + std::to_string(e.occupied_cells) + " occupied cells");
+  result.runtime.push_back({"map quality", since(t_map)});
+  throwIfCancelled(settings.cancelled, "after the map quality");
 
   const auto t_merge = Clock::now();
   run.before = mergeClouds(cap, initial.T_W_B, initial.T_B_L);

@@ -4,11 +4,14 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <string>
 
+#include "rigcal/core/connectivity.h"
 #include "rigcal/core/covariance.h"
 #include "rigcal/core/settings/initial_guess_settings.h"
 #include "rigcal/core/settings/keyframe_settings.h"
+#include "rigcal/core/settings/map_quality_settings.h"
 #include "rigcal/core/stages.h"
 #include "rigcal/core/voxel/voxel_settings.h"
 
@@ -25,6 +28,15 @@ struct CalibrateSettings {
   ScheduleSettings schedule;           ///< rounds x stages, LM settings
   VoxelSettings association;           ///< voxel association (noise models filled per lidar)
   CovarianceSettings covariance;       ///< observability limits
+  /// Final trajectory check: a keyframe pose whose marginal 1-sigma at the solution exceeds these
+  /// limits makes the result `degenerate` (pipeline/trajectory_check.h).
+  ConnectivitySettings trajectory_check;
+  MapQualitySettings map_quality;      ///< the `map` section of the results
+  /// Extrinsics of a reference calibration by lidar name (`rigcal calibrate --reference FILE`),
+  /// whose map quality is computed on the result's poses beside the result's; empty: none. Every
+  /// lidar but the base must be present. reference_source names where they came from.
+  std::map<std::string, SE3> reference_extrinsics;
+  std::string reference_source;
   InitialGuessSettings initial_guess;  ///< automatic initial extrinsics (`auto`, static captures)
   int num_threads = 1;                 ///< worker threads [threads]
   /// Cancellation (SIGINT in the app): polled between steps, at every stage boundary and before
