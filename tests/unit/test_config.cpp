@@ -430,7 +430,13 @@ TEST(Config, ErrorsNameFileLineAndKey) {
       {"data: d\nbase_lidar: top\nlidars:\n  top: {\n", "config.yaml:5: YAML syntax error"},
       {"", "empty config"},
       {"- a\n- b\n", "config.yaml:1: expected a map, found a list"},
-      {"data: [a]\nbase_lidar: top\nlidars:\n  top: {}\n", "config.yaml:1: data: expected a folder path"},
+      {"data: [a]\nbase_lidar: top\nlidars:\n  top: {}\n",
+       "config.yaml:1: data: expected a ROS bag (.mcap, .db3, .bag or a rosbag2 folder), found 'a'"},
+      {"data: {a: 1}\nbase_lidar: top\nlidars:\n  top: {}\n", "config.yaml:1: data: expected a folder path or a ROS bag"},
+      {"data: run.mcap\nbase_lidar: top\nlidars:\n  top: {}\n",
+       "config.yaml:4: lidars.top: required key 'topic' is missing: `data` is a ROS bag"},
+      {"data: sweep\nbase_lidar: top\nlidars:\n  top: {topic: /points}\n",
+       "config.yaml:4: lidars.top.topic: a topic names the lidar's messages in a ROS bag"},
   };
   for (const Case& c : cases) {
     const std::string m = errorOf(c.yaml);
