@@ -12,6 +12,7 @@
 #include "rigcal/core/voxel/association.h"
 #include "rigcal/core/error.h"
 #include "rigcal/pipeline/initial_guess.h"
+#include "rigcal/pipeline/map_quality.h"
 #include "rigcal/pipeline/trajectory_check.h"
 
 namespace rigcal {
