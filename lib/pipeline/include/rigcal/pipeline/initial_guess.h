@@ -11,6 +11,11 @@
 // Static captures (one keyframe): a coarse search over rotations around the given guess (or over
 // all of SO(3)), each candidate scored by a short ICP against the base scan, then a full ICP.
 //
+// The parts, one file each: scan-to-map odometry (scan_to_map_odometry.h), the closed-form
+// hand-eye (rigcal/core/registration/hand_eye.h) and its Ceres refinement (hand_eye_refine.h),
+// the overlap fit against the base map (overlap_fit.h), the candidate searches
+// (candidate_search.h); this header is the orchestration.
+//
 // Frames: T_W_B(j) base poses, X = T_B_L (DESIGN.md). Units: metres, radians inside.
 #pragma once
 
@@ -18,66 +23,16 @@
 #include <string>
 #include <vector>
 
-#include "rigcal/core/scan.h"
 #include "rigcal/core/calibrate_settings.h"
+#include "rigcal/core/registration/hand_eye.h"
+#include "rigcal/core/scan.h"
 #include "rigcal/core/se3.h"
 #include "rigcal/pipeline/capture.h"
+#include "rigcal/pipeline/hand_eye_refine.h"
 #include "rigcal/pipeline/icp.h"
+#include "rigcal/pipeline/scan_to_map_odometry.h"
 
 namespace rigcal {
-
-// ---------------------------------------------------------------------------------------------
-// Scan-to-map odometry (shared by the base trajectory of keyframeCapture and the per-lidar odometry).
-
-struct OdometryResult {
-  bool ok = false;
-  std::vector<SE3> T_0_i;              ///< pose of each scan in the frame of scan 0
-  std::vector<double> rmse_m;          ///< ICP rmse of each step (0 for scan 0) [m]
-  std::vector<double> inlier_share;    ///< inliers / downsampled points per step (1 for scan 0) [-]
-  int failed_scan = -1;                ///< first scan whose ICP failed (ok == false)
-  std::string message;
-};
-
-/// Scan-to-map point-to-plane ICP: T_0_0 = I, each next scan registered to the voxelised map of
-/// all previous ones. Never throws; a failed step ends the run with ok = false.
-OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometrySettings& settings = {},
-                                 const LogFn& log = {}, const std::string& label = "odometry");
-
-// ---------------------------------------------------------------------------------------------
-// Hand-eye A X = X B.
-
-struct MotionPair {
-  SE3 A;  ///< base motion T_B(i)_B(j) = T_W_B(i)^-1 T_W_B(j)
-  SE3 B;  ///< lidar motion T_L(i)_L(j) from the lidar's own odometry
-};
-
-enum class HandEyeStatus { kOk, kTooFewPairs, kDegenerate, kFailed };
-const char* toString(HandEyeStatus status);
-
-struct HandEyeResult {
-  HandEyeStatus status = HandEyeStatus::kFailed;
-  SE3 X = SE3::Identity();                 ///< T_B_L
-  SE3 X_closed_form = SE3::Identity();     ///< before the Ceres refinement
-  int pairs = 0;                           ///< pairs used
-  double rotation_rms_deg = 0.0;           ///< RMS angle of R_A R_X (R_X R_B)^T over the pairs [deg]
-  double translation_rms_m = 0.0;          ///< RMS of (R_A - I) t_X + t_A - R_X t_B [m]
-  double axis_spread = 0.0;                ///< smallest / largest eigenvalue of sum a a^T [-]
-  std::string message;
-};
-
-/// Keeps the pairs of keyframe poses (i < j) with a usable base rotation. A: base poses per
-/// keyframe, B: lidar odometry poses per keyframe (same length; nullopt = not available).
-std::vector<MotionPair> motionPairs(const std::vector<SE3>& T_W_B, const std::vector<std::optional<SE3>>& T_0_L,
-                                    const HandEyeSettings& settings = {});
-
-/// Closed form: rotation from the SO(4) images F(A), F(B) of eq. 48 (the linear null space of
-/// F(A) Y - Y F(B) over all pairs, orthonormalised by eq. 49-51 and mapped back), then the
-/// translation by linear least squares on (R_A - I) t_X = R_X t_B - t_A.
-HandEyeResult solveHandEye(const std::vector<MotionPair>& pairs, const HandEyeSettings& settings = {});
-
-/// Robust refinement of X over all pairs (Ceres, Huber on both residuals), from `initial`.
-HandEyeResult refineHandEye(const std::vector<MotionPair>& pairs, const SE3& initial,
-                            const HandEyeSettings& settings = {});
 
 // ---------------------------------------------------------------------------------------------
 // The whole initial guess of one lidar.

@@ -1,0 +1,31 @@
+// Scan-to-map odometry (DESIGN.md "Initial guess"; docs/initial-guess.md): shared by the base
+// trajectory of keyframeCapture (rig_odometry.h) and the per-lidar odometry of the automatic
+// initial guess (initial_guess.h). Frames: T_0_i pose of scan i in the frame of scan 0. Units:
+// metres, radians inside.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "rigcal/core/calibrate_settings.h"
+#include "rigcal/core/scan.h"
+#include "rigcal/core/se3.h"
+#include "rigcal/core/settings/initial_guess_settings.h"
+
+namespace rigcal {
+
+struct OdometryResult {
+  bool ok = false;
+  std::vector<SE3> T_0_i;              ///< pose of each scan in the frame of scan 0
+  std::vector<double> rmse_m;          ///< ICP rmse of each step (0 for scan 0) [m]
+  std::vector<double> inlier_share;    ///< inliers / downsampled points per step (1 for scan 0) [-]
+  int failed_scan = -1;                ///< first scan whose ICP failed (ok == false)
+  std::string message;
+};
+
+/// Scan-to-map point-to-plane ICP: T_0_0 = I, each next scan registered to the voxelised map of
+/// all previous ones. Never throws; a failed step ends the run with ok = false.
+OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometrySettings& settings = {},
+                                 const LogFn& log = {}, const std::string& label = "odometry");
+
+}  // namespace rigcal
