@@ -52,11 +52,56 @@ class DirectionSet {
   std::vector<char> occupied_;
 };
 
+// Density of a set of unit normals (either sign) over directions: counts in cubic cells of edge
+// about cell_deg on the unit sphere (integer lookups, no trigonometry), summed over each cell's
+// 3 x 3 x 3 neighbourhood and divided by the largest sum, so 1 is the most common direction.
+class DirectionDensity {
+ public:
+  DirectionDensity(const Eigen::Matrix3Xd& normals, double cell_deg)
+      : h_(2.0 * std::sin(0.5 * cell_deg * kDeg)), n_(static_cast<int>(std::ceil(2.0 / h_)) + 1) {
+    std::vector<float> count(static_cast<std::size_t>(n_) * n_ * n_, 0.0f);
+    for (Eigen::Index i = 0; i < normals.cols(); ++i) {
+      if (normals.col(i).squaredNorm() < kMinNormalSquaredNorm) continue;
+      count[cell(normals.col(i))] += 1.0f;
+      count[cell(-normals.col(i))] += 1.0f;
+    }
+    density_.assign(count.size(), 0.0f);
+    float top = 0.0f;
+    for (int a = 0; a < n_; ++a)
+      for (int b = 0; b < n_; ++b)
+        for (int c = 0; c < n_; ++c) {
+          float sum = 0.0f;
+          for (int da = -1; da <= 1; ++da)
+            for (int db = -1; db <= 1; ++db)
+              for (int dc = -1; dc <= 1; ++dc) {
+                const int x = a + da, y = b + db, z = c + dc;
+                if (x < 0 || y < 0 || z < 0 || x >= n_ || y >= n_ || z >= n_) continue;
+                sum += count[index(x, y, z)];
+              }
+          density_[index(a, b, c)] = sum;
+          top = std::max(top, sum);
+        }
+    if (top > 0.0f)
+      for (float& d : density_) d /= top;
+  }
+  float operator()(const Vec3& n) const { return density_[cell(n)]; }
+
+ private:
+  std::size_t index(int a, int b, int c) const { return (static_cast<std::size_t>(a) * n_ + b) * n_ + c; }
+  std::size_t cell(const Vec3& n) const {
+    auto i = [&](double v) { return std::clamp(static_cast<int>((v + 1.0) / h_), 0, n_ - 1); };
+    return index(i(n.x()), i(n.y()), i(n.z()));
+  }
+  double h_;
+  int n_;
+  std::vector<float> density_;
+};
+
 }  // namespace
 
 SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedScans& scans, const BaseMap& map,
                               const InitialGuessSettings& s, std::optional<std::size_t> always,
-                              double coarse_gate_m) {
+                              double coarse_gate_m, double fine_share_margin) {
   struct Scored {
     OverlapResult fit;
     std::size_t index;
@@ -72,33 +117,32 @@ SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedSc
   out.best.share = -1.0;
   out.best_coarse_share = scored.empty() ? 0.0 : scored[0].fit.share;
   const int refine = std::min<int>(s.static_refine_candidates, static_cast<int>(scored.size()));
+  struct Refined {
+    OverlapResult fit;
+    std::size_t index;
+  };
+  std::vector<Refined> coarse;
+  double best_coarse = -1.0;
   for (std::size_t r = 0; r < scored.size(); ++r) {
     if (static_cast<int>(r) >= refine && (!always || scored[r].index != *always)) continue;
-    OverlapResult f = overlapFit(scans.coarse, scans.poses, map, scored[r].fit.X, kRefineIterations, kRefineCoarseGateM,
-                                 kRefineCoarseMinGateM, kRefineHuberM, kRefinedScoreDistanceM);
-    f = overlapFit(scans.fine, scans.poses, map, f.X, kRefineIterations, kRefineFineGateM, kRefineFineMinGateM,
-                   kRefineHuberM, kRefinedScoreDistanceM);
+    const OverlapResult f = overlapFit(scans.coarse, scans.poses, map, scored[r].fit.X, kRefineIterations,
+                                       kRefineCoarseGateM, kRefineCoarseMinGateM, kRefineHuberM, kRefinedScoreDistanceM);
+    coarse.push_back({f, scored[r].index});
+    best_coarse = std::max(best_coarse, f.share);
+  }
+  for (const Refined& c : coarse) {
+    if (c.fit.share < best_coarse - fine_share_margin && (!always || c.index != *always)) continue;
+    const OverlapResult f = overlapFit(scans.fine, scans.poses, map, c.fit.X, kRefineIterations, kRefineFineGateM,
+                                       kRefineFineMinGateM, kRefineHuberM, kRefinedScoreDistanceM);
     if (!f.ok) continue;
     const bool better = out.best.share < 0.0 || f.share > out.best.share + kCandidateShareTie ||
-                        (always && f.share > out.best.share - kCandidateShareTie && scored[r].index < out.winner);
+                        (always && f.share > out.best.share - kCandidateShareTie && c.index < out.winner);
     if (better) {
       out.best = f;
-      out.winner = scored[r].index;
+      out.winner = c.index;
     }
   }
   return out;
-}
-
-std::vector<SE3> gridRotationCandidates(const SE3& X0, double radius, double step) {
-  const int n = static_cast<int>(std::floor(radius / step));
-  std::vector<SE3> candidates;
-  for (int a = -n; a <= n; ++a)
-    for (int b = -n; b <= n; ++b)
-      for (int c = -n; c <= n; ++c) {
-        const Vec3 v = Vec3(a, b, c) * step;
-        if (v.norm() <= radius + kBallTolerance) candidates.push_back(makeSE3(expSO3(v) * X0.linear(), X0.translation()));
-      }
-  return candidates;
 }
 
 std::vector<Mat3> normalRotationCandidates(const KeyframedCapture& cap, int k, const BaseMap& map,
@@ -172,6 +216,56 @@ std::vector<SE3> sweepAxisCandidates(const std::vector<MotionPair>& pairs, const
     candidates.push_back(makeSE3(R, t));
   }
   return candidates;
+}
+
+std::vector<Mat3> staticNormalRotationCandidates(const KeyframedCapture& cap, int k, const BaseMap& map, const Mat3& R0,
+                                                 double radius, const InitialGuessSettings& s) {
+  const KeyframedLidar& l = cap.lidars[k];
+  const DirectionDensity base(map.normals, s.normal_search_cell_deg);
+  std::vector<Vec3> world;  // lidar normals turned by R_W_B(j) of their keyframe, then R applied inside
+  std::vector<Mat3> to_world;
+  for (const std::size_t i : spreadIndices(l.scans.size(), s.normal_search_keyframes)) {
+    const Eigen::Matrix3Xf pts = voxelDownsample(l.scans[i].points, kNormalSearchVoxelM);
+    const NearestNeighbors tree(pts);
+    const Eigen::Matrix3Xd n = planarNormals(pts, tree, kNormalSearchNeighbors);
+    Eigen::Index valid = 0;
+    for (Eigen::Index c = 0; c < n.cols(); ++c) valid += n.col(c).squaredNorm() >= kMinNormalSquaredNorm;
+    const Eigen::Index stride = std::max<Eigen::Index>(1, valid / kStaticSearchNormals);
+    Eigen::Index seen = 0;
+    for (Eigen::Index c = 0; c < n.cols(); ++c) {
+      if (n.col(c).squaredNorm() < kMinNormalSquaredNorm) continue;
+      if (seen++ % stride != 0) continue;
+      world.push_back(n.col(c));
+      to_world.push_back(cap.T_W_B[l.keyframe[i]].linear());
+    }
+  }
+  struct Scored {
+    double score;
+    Mat3 R;
+  };
+  std::vector<Scored> scored;
+  const double step = s.static_search_step_deg * kDeg;
+  const int n = static_cast<int>(std::floor(radius / step));
+  for (int a = -n; a <= n; ++a)
+    for (int b = -n; b <= n; ++b)
+      for (int c = -n; c <= n; ++c) {
+        const Vec3 v = Vec3(a, b, c) * step;
+        if (v.norm() > radius + kBallTolerance) continue;
+        const Mat3 R = expSO3(v) * R0;
+        double sum = 0.0;
+        for (std::size_t q = 0; q < world.size(); ++q) sum += base(to_world[q] * (R * world[q]));
+        scored.push_back({world.empty() ? 0.0 : sum / static_cast<double>(world.size()), R});
+      }
+  std::stable_sort(scored.begin(), scored.end(), [](const Scored& x, const Scored& y) { return x.score > y.score; });
+  std::vector<Mat3> out;
+  for (const Scored& c : scored) {
+    if (static_cast<int>(out.size()) >= s.static_search_candidates) break;
+    bool far = true;
+    for (const Mat3& R : out)
+      far = far && Eigen::AngleAxisd(R.transpose() * c.R).angle() >= s.normal_search_separation_deg * kDeg;
+    if (far) out.push_back(c.R);
+  }
+  return out;
 }
 
 }  // namespace rigcal

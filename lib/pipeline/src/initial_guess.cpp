@@ -42,12 +42,18 @@ LidarInitialGuess staticSearch(const KeyframedCapture& cap, int k, const std::op
   const PlacedScans scans = placedScans(cap, k, kStaticKeyframes, kStaticFineVoxelM, kStaticFinePoints);
   const SE3 X0 = prior.value_or(SE3::Identity());
   const double radius = (prior ? s.static_search_radius_deg : kFullSearchRadiusDeg) * kDeg;
-  const double step = s.static_search_step_deg * kDeg;
-  const std::vector<SE3> candidates = gridRotationCandidates(X0, radius, step);
-  const SearchResult found = searchCandidates(candidates, scans, map, s, std::nullopt);
+  // Coarse to fine: rotations by the surface-normal directions (translation-free), the guess's
+  // own rotation beside them, then the overlap fits (short coarse, refined, fine on the best).
+  std::vector<SE3> candidates;
+  if (prior) candidates.push_back(X0);
+  for (const Mat3& R : staticNormalRotationCandidates(cap, k, map, X0.linear(), radius, s))
+    candidates.push_back(makeSE3(R, X0.translation()));
+  const SearchResult found = searchCandidates(candidates, scans, map, s, std::nullopt, kDefaultCandidateGateM,
+                                              s.static_fine_share_margin);
   if (log)
     log("initial guess " + out.name + ": static search over " + std::to_string(candidates.size()) +
-        " rotations, best inlier share " + fmt(found.best_coarse_share));
+        " rotations (surface-normal directions on a " + fmt(s.static_search_step_deg, 1) + " deg grid), best inlier share " +
+        fmt(found.best_coarse_share));
   out.method = "static search + ICP";
   if (found.best.share < 0.0) {
     out.message = "no rotation candidate converged against the base scan (do the lidars overlap?)";

@@ -71,6 +71,8 @@ bool InitialGuessSettings::isValid(std::string* why) const {
       .require(static_search_radius_deg > 0.0 && static_search_radius_deg <= 180.0, "static_search_radius_deg",
                "in (0, 180]", static_search_radius_deg)
       .require(static_search_step_deg > 0.0, "static_search_step_deg", "> 0", static_search_step_deg)
+      .require(static_search_candidates >= 1, "static_search_candidates", ">= 1", static_search_candidates)
+      .require(static_fine_share_margin >= 0.0, "static_fine_share_margin", ">= 0", static_fine_share_margin)
       .require(static_candidate_iterations >= 1, "static_candidate_iterations", ">= 1", static_candidate_iterations)
       .require(static_refine_candidates >= 1, "static_refine_candidates", ">= 1", static_refine_candidates)
       .require(static_score_distance_m > 0.0, "static_score_distance_m", "> 0", static_score_distance_m)

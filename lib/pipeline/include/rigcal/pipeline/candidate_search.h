@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -31,7 +32,9 @@ struct SearchResult {
 /// refines the best static_refine_candidates (and `always`, if given) on the coarse then the
 /// fine scans (kRefineIterations each), and returns the refined candidate with the largest share
 /// within kRefinedScoreDistanceM; with `always`, within kCandidateShareTie of it the lower
-/// candidate index wins (the caller's preferred candidate first).
+/// candidate index wins (the caller's preferred candidate first). Only the coarse-refined
+/// candidates within fine_share_margin of the best coarse-refined share (and `always`) get the
+/// fine fit (infinity: all of them).
 inline constexpr double kCandidateMinGateM = 0.2;
 inline constexpr double kCandidateHuberM = 0.1;
 inline constexpr int kRefineIterations = 30;
@@ -42,11 +45,8 @@ inline constexpr double kCandidateShareTie = 0.01;                              
 inline constexpr double kDefaultCandidateGateM = 1.0;                           ///< [m]
 SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedScans& scans, const BaseMap& map,
                               const InitialGuessSettings& settings, std::optional<std::size_t> always,
-                              double coarse_gate_m = kDefaultCandidateGateM);
-
-/// Exp(v) R_0 (translation t_0) for v on a cubic grid of `step_rad` inside a ball of `radius_rad`
-/// about X0 = (R_0, t_0), in grid order.
-std::vector<SE3> gridRotationCandidates(const SE3& X0, double radius_rad, double step_rad);
+                              double coarse_gate_m = kDefaultCandidateGateM,
+                              double fine_share_margin = std::numeric_limits<double>::infinity());
 
 /// Rotation candidates for X when the motions cannot give one (the lidar's own odometry slipped):
 /// surface normals do not depend on the translation, so every rotation R of a cubic grid over all
@@ -61,6 +61,17 @@ inline constexpr int kNormalSearchNeighbors = 12;
 inline constexpr Eigen::Index kNormalSearchNormalsPerScan = 300;
 std::vector<Mat3> normalRotationCandidates(const KeyframedCapture& capture, int k, const BaseMap& map,
                                            const InitialGuessSettings& settings);
+
+/// Static captures: rotations Exp(v) R0 for v on a cubic grid of static_search_step_deg inside
+/// the ball of `radius_rad`, each scored by the mean base-map normal density (DirectionDensity:
+/// cubic cells of about normal_search_cell_deg on the unit sphere, smoothed over the neighbouring
+/// cells, 1 = the most common direction) at the lidar's planar normals turned into the world
+/// (about kStaticSearchNormals per keyframe, normal_search_keyframes keyframes). Normals do not
+/// depend on the translation, so this needs no lever arm. The best static_search_candidates at
+/// least normal_search_separation_deg apart are returned, best first.
+inline constexpr Eigen::Index kStaticSearchNormals = 500;
+std::vector<Mat3> staticNormalRotationCandidates(const KeyframedCapture& capture, int k, const BaseMap& map,
+                                                 const Mat3& R0, double radius_rad, const InitialGuessSettings& settings);
 
 /// The dominant axis of a sequence of rotations: the largest eigenvector of sum w w^T over their
 /// rotation vectors w = Log(R), signed along their sum; nullopt when they barely rotate (the trace

@@ -100,10 +100,18 @@ struct InitialGuessSettings {
   /// The final overlap ICP moving the search winner by more than this is discarded [deg], [m].
   double overlap_max_rotation_deg = 10.0;
   double overlap_max_translation_m = 0.5;
-  /// Static search: candidate rotations Exp(v) R_0 for v on a cubic grid of this step inside a
-  /// ball of this radius about the given guess (radius 180 deg without one) [deg].
+  /// Static search: rotations Exp(v) R_0 for v on a cubic grid of static_search_step_deg inside a
+  /// ball of static_search_radius_deg about the given guess (180 deg without one) are scored by
+  /// the surface-normal direction agreement with the base scan (translation-free, cells of
+  /// normal_search_cell_deg); the static_search_candidates best local maxima at least
+  /// normal_search_separation_deg apart (and the guess itself) go on to the overlap fits [deg],
+  /// [deg], [candidates].
   double static_search_radius_deg = 60.0;
-  double static_search_step_deg = 15.0;
+  double static_search_step_deg = 5.0;
+  int static_search_candidates = 24;
+  /// After the coarse refinement only the candidates within this share of the best get the
+  /// fine fit [-].
+  double static_fine_share_margin = 0.05;
   /// Candidate search (static rotations and the sweep-axis circle alike): ICP iterations per
   /// candidate, best candidates refined, inlier distance of the candidate score.
   int static_candidate_iterations = 8;  ///< [iterations]
