@@ -26,6 +26,12 @@ constexpr Eigen::Index kOverlapFinePoints = 4000;
 /// Once the odometry slipped the candidates' translations start at zero: their first overlap gate
 /// is this share of max_rig_extent_m [-].
 constexpr double kSlippedGateShareOfExtent = 0.5;
+/// The lidar's own odometry only feeds the hand-eye and the candidates (the overlap fit then
+/// finishes X against the base map at base_map_voxel_m), so it registers source voxels of at
+/// least kGuessOdometrySourceVoxelM to a map of at least kGuessOdometryMapVoxelM, not every raw
+/// point [m].
+constexpr double kGuessOdometrySourceVoxelM = 0.3;
+constexpr double kGuessOdometryMapVoxelM = 0.2;
 /// Digits after the point in log and result messages.
 constexpr int kMessageDigits = 3;
 
@@ -90,6 +96,8 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, c
   // 1. The lidar's own odometry over its keyframe scans. The first step's rotation has the base
   // step's angle (A X = X B conjugates A and B) about an unknown axis: candidates along 26 axes.
   OdometrySettings od = s.odometry;
+  od.icp.source_voxel_m = std::max(od.icp.source_voxel_m, kGuessOdometrySourceVoxelM);
+  od.map_voxel_m = std::max(od.map_voxel_m, kGuessOdometryMapVoxelM);
   od.expected_step_angle_rad.assign(1, 0.0);
   for (std::size_t i = 1; i < l.scans.size(); ++i)
     od.expected_step_angle_rad.push_back(
