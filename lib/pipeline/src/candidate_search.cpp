@@ -1,0 +1,271 @@
+#include "rigcal/pipeline/candidate_search.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+
+#include "rigcal/pipeline/icp.h"
+
+namespace rigcal {
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+/// Grid points this far outside a ball's radius still belong to it (rounding of the grid) [rad].
+constexpr double kBallTolerance = 1e-9;
+
+// Occupied directions of a set of unit normals (either sign): a latitude-longitude grid of
+// `cell_deg` cells, each occupied cell dilated by one cell.
+class DirectionSet {
+ public:
+  DirectionSet(const Eigen::Matrix3Xd& normals, double cell_deg) : cell_(cell_deg * kDeg) {
+    rows_ = static_cast<int>(std::ceil(M_PI / cell_));
+    cols_ = static_cast<int>(std::ceil(2.0 * M_PI / cell_));
+    std::vector<char> hit(static_cast<std::size_t>(rows_ * cols_), 0);
+    for (Eigen::Index i = 0; i < normals.cols(); ++i) {
+      if (normals.col(i).squaredNorm() < kMinNormalSquaredNorm) continue;
+      hit[cell(normals.col(i))] = 1;
+      hit[cell(-normals.col(i))] = 1;
+    }
+    occupied_.assign(hit.size(), 0);
+    for (int r = 0; r < rows_; ++r)
+      for (int c = 0; c < cols_; ++c) {
+        if (!hit[static_cast<std::size_t>(r * cols_ + c)]) continue;
+        for (int dr = -1; dr <= 1; ++dr)
+          for (int dc = -1; dc <= 1; ++dc) {
+            const int rr = std::clamp(r + dr, 0, rows_ - 1), cc = (c + dc + cols_) % cols_;
+            occupied_[static_cast<std::size_t>(rr * cols_ + cc)] = 1;
+          }
+      }
+  }
+  bool contains(const Vec3& n) const { return occupied_[cell(n)] != 0; }
+
+ private:
+  std::size_t cell(const Vec3& n) const {
+    const int r = std::clamp(static_cast<int>(std::acos(std::clamp(n.z(), -1.0, 1.0)) / cell_), 0, rows_ - 1);
+    const int c = std::clamp(static_cast<int>((std::atan2(n.y(), n.x()) + M_PI) / cell_), 0, cols_ - 1);
+    return static_cast<std::size_t>(r * cols_ + c);
+  }
+  double cell_;
+  int rows_ = 0, cols_ = 0;
+  std::vector<char> occupied_;
+};
+
+// Density of a set of unit normals (either sign) over directions: counts in cubic cells of edge
+// about cell_deg on the unit sphere (integer lookups, no trigonometry), summed over each cell's
+// 3 x 3 x 3 neighbourhood and divided by the largest sum, so 1 is the most common direction.
+class DirectionDensity {
+ public:
+  DirectionDensity(const Eigen::Matrix3Xd& normals, double cell_deg)
+      : h_(2.0 * std::sin(0.5 * cell_deg * kDeg)), n_(static_cast<int>(std::ceil(2.0 / h_)) + 1) {
+    std::vector<float> count(static_cast<std::size_t>(n_) * n_ * n_, 0.0f);
+    for (Eigen::Index i = 0; i < normals.cols(); ++i) {
+      if (normals.col(i).squaredNorm() < kMinNormalSquaredNorm) continue;
+      count[cell(normals.col(i))] += 1.0f;
+      count[cell(-normals.col(i))] += 1.0f;
+    }
+    density_.assign(count.size(), 0.0f);
+    float top = 0.0f;
+    for (int a = 0; a < n_; ++a)
+      for (int b = 0; b < n_; ++b)
+        for (int c = 0; c < n_; ++c) {
+          float sum = 0.0f;
+          for (int da = -1; da <= 1; ++da)
+            for (int db = -1; db <= 1; ++db)
+              for (int dc = -1; dc <= 1; ++dc) {
+                const int x = a + da, y = b + db, z = c + dc;
+                if (x < 0 || y < 0 || z < 0 || x >= n_ || y >= n_ || z >= n_) continue;
+                sum += count[index(x, y, z)];
+              }
+          density_[index(a, b, c)] = sum;
+          top = std::max(top, sum);
+        }
+    if (top > 0.0f)
+      for (float& d : density_) d /= top;
+  }
+  float operator()(const Vec3& n) const { return density_[cell(n)]; }
+
+ private:
+  std::size_t index(int a, int b, int c) const { return (static_cast<std::size_t>(a) * n_ + b) * n_ + c; }
+  std::size_t cell(const Vec3& n) const {
+    auto i = [&](double v) { return std::clamp(static_cast<int>((v + 1.0) / h_), 0, n_ - 1); };
+    return index(i(n.x()), i(n.y()), i(n.z()));
+  }
+  double h_;
+  int n_;
+  std::vector<float> density_;
+};
+
+}  // namespace
+
+SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedScans& scans, const BaseMap& map,
+                              const InitialGuessSettings& s, std::optional<std::size_t> always,
+                              double coarse_gate_m, double fine_share_margin) {
+  struct Scored {
+    OverlapResult fit;
+    std::size_t index;
+  };
+  std::vector<Scored> scored;
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+    scored.push_back({overlapFit(scans.coarse, scans.poses, map, candidates[c], s.static_candidate_iterations,
+                                 coarse_gate_m, kCandidateMinGateM, kCandidateHuberM, s.static_score_distance_m),
+                      c});
+  std::stable_sort(scored.begin(), scored.end(),
+                   [](const Scored& x, const Scored& y) { return x.fit.share > y.fit.share; });
+  SearchResult out;
+  out.best.share = -1.0;
+  out.best_coarse_share = scored.empty() ? 0.0 : scored[0].fit.share;
+  const int refine = std::min<int>(s.static_refine_candidates, static_cast<int>(scored.size()));
+  struct Refined {
+    OverlapResult fit;
+    std::size_t index;
+  };
+  std::vector<Refined> coarse;
+  double best_coarse = -1.0;
+  for (std::size_t r = 0; r < scored.size(); ++r) {
+    if (static_cast<int>(r) >= refine && (!always || scored[r].index != *always)) continue;
+    const OverlapResult f = overlapFit(scans.coarse, scans.poses, map, scored[r].fit.X, kRefineIterations,
+                                       kRefineCoarseGateM, kRefineCoarseMinGateM, kRefineHuberM, kRefinedScoreDistanceM);
+    coarse.push_back({f, scored[r].index});
+    best_coarse = std::max(best_coarse, f.share);
+  }
+  for (const Refined& c : coarse) {
+    if (c.fit.share < best_coarse - fine_share_margin && (!always || c.index != *always)) continue;
+    const OverlapResult f = overlapFit(scans.fine, scans.poses, map, c.fit.X, kRefineIterations, kRefineFineGateM,
+                                       kRefineFineMinGateM, kRefineHuberM, kRefinedScoreDistanceM);
+    if (!f.ok) continue;
+    const bool better = out.best.share < 0.0 || f.share > out.best.share + kCandidateShareTie ||
+                        (always && f.share > out.best.share - kCandidateShareTie && c.index < out.winner);
+    if (better) {
+      out.best = f;
+      out.winner = c.index;
+    }
+  }
+  return out;
+}
+
+std::vector<Mat3> normalRotationCandidates(const KeyframedCapture& cap, int k, const BaseMap& map,
+                                           const InitialGuessSettings& s) {
+  const KeyframedLidar& l = cap.lidars[k];
+  const DirectionSet base(map.normals, s.normal_search_cell_deg);
+  std::vector<Vec3> local;     // lidar normals, lidar frame
+  std::vector<Mat3> to_world;  // R_W_B(j) of the keyframe each came from
+  for (const std::size_t i : spreadIndices(l.scans.size(), s.normal_search_keyframes)) {
+    const Eigen::Matrix3Xf pts = voxelDownsample(l.scans[i].points, kNormalSearchVoxelM);
+    const NearestNeighbors tree(pts);
+    const Eigen::Matrix3Xd n = planarNormals(pts, tree, kNormalSearchNeighbors);
+    const Eigen::Index stride = std::max<Eigen::Index>(1, n.cols() / kNormalSearchNormalsPerScan);
+    for (Eigen::Index c = 0; c < n.cols(); c += stride) {
+      if (n.col(c).squaredNorm() < kMinNormalSquaredNorm) continue;
+      local.push_back(n.col(c));
+      to_world.push_back(cap.T_W_B[l.keyframe[i]].linear());
+    }
+  }
+  struct Scored {
+    double score;
+    Mat3 R;
+  };
+  std::vector<Scored> scored;
+  const double step = s.normal_search_step_deg * kDeg;
+  const int n = static_cast<int>(std::floor(M_PI / step));
+  for (int a = -n; a <= n; ++a)
+    for (int b = -n; b <= n; ++b)
+      for (int c = -n; c <= n; ++c) {
+        const Vec3 v = Vec3(a, b, c) * step;
+        if (v.norm() > M_PI + kBallTolerance) continue;
+        const Mat3 R = expSO3(v);
+        int hits = 0;
+        for (std::size_t q = 0; q < local.size(); ++q) hits += base.contains(to_world[q] * (R * local[q]));
+        scored.push_back({local.empty() ? 0.0 : static_cast<double>(hits) / local.size(), R});
+      }
+  std::stable_sort(scored.begin(), scored.end(), [](const Scored& x, const Scored& y) { return x.score > y.score; });
+  std::vector<Mat3> out;
+  for (const Scored& c : scored) {
+    if (static_cast<int>(out.size()) >= s.normal_search_candidates) break;
+    bool far = true;
+    for (const Mat3& R : out) far = far && Eigen::AngleAxisd(R.transpose() * c.R).angle() >= s.normal_search_separation_deg * kDeg;
+    if (far) out.push_back(c.R);
+  }
+  return out;
+}
+
+std::optional<Vec3> principalAxis(const std::vector<Mat3>& rotations) {
+  Mat3 S = Mat3::Zero();
+  for (const Mat3& R : rotations) {
+    const Vec3 w = logSO3(R);
+    S += w * w.transpose();
+  }
+  if (S.trace() < std::pow(kMinPrincipalAxisDeg * kDeg, 2)) return std::nullopt;
+  const Eigen::SelfAdjointEigenSolver<Mat3> es(S);
+  const Vec3 e = es.eigenvectors().col(2);
+  double along = 0.0;
+  for (const Mat3& R : rotations) along += e.dot(logSO3(R));
+  return along < 0.0 ? Vec3(-e) : e;
+}
+
+std::vector<SE3> sweepAxisCandidates(const std::vector<MotionPair>& pairs, const Vec3& axis_a, const Vec3& axis_b,
+                                     const InitialGuessSettings& s) {
+  std::vector<SE3> candidates;
+  const Mat3 R0 = Eigen::Quaterniond::FromTwoVectors(axis_b, axis_a).toRotationMatrix();
+  const int n = std::max(1, static_cast<int>(std::lround(360.0 / s.axis_search_step_deg)));
+  for (int q = 0; q < n; ++q) {
+    const Mat3 R = expSO3(axis_a * (2.0 * M_PI * q / n)) * R0;
+    Vec3 t = handEyeTranslation(pairs, R, Vec3::Zero());
+    if (!t.allFinite() || t.norm() > s.max_rig_extent_m) t = Vec3::Zero();
+    candidates.push_back(makeSE3(R, t));
+  }
+  return candidates;
+}
+
+std::vector<Mat3> staticNormalRotationCandidates(const KeyframedCapture& cap, int k, const BaseMap& map, const Mat3& R0,
+                                                 double radius, const InitialGuessSettings& s) {
+  const KeyframedLidar& l = cap.lidars[k];
+  const DirectionDensity base(map.normals, s.normal_search_cell_deg);
+  std::vector<Vec3> world;  // lidar normals turned by R_W_B(j) of their keyframe, then R applied inside
+  std::vector<Mat3> to_world;
+  for (const std::size_t i : spreadIndices(l.scans.size(), s.normal_search_keyframes)) {
+    const Eigen::Matrix3Xf pts = voxelDownsample(l.scans[i].points, kNormalSearchVoxelM);
+    const NearestNeighbors tree(pts);
+    const Eigen::Matrix3Xd n = planarNormals(pts, tree, kNormalSearchNeighbors);
+    Eigen::Index valid = 0;
+    for (Eigen::Index c = 0; c < n.cols(); ++c) valid += n.col(c).squaredNorm() >= kMinNormalSquaredNorm;
+    const Eigen::Index stride = std::max<Eigen::Index>(1, valid / kStaticSearchNormals);
+    Eigen::Index seen = 0;
+    for (Eigen::Index c = 0; c < n.cols(); ++c) {
+      if (n.col(c).squaredNorm() < kMinNormalSquaredNorm) continue;
+      if (seen++ % stride != 0) continue;
+      world.push_back(n.col(c));
+      to_world.push_back(cap.T_W_B[l.keyframe[i]].linear());
+    }
+  }
+  struct Scored {
+    double score;
+    Mat3 R;
+  };
+  std::vector<Scored> scored;
+  const double step = s.static_search_step_deg * kDeg;
+  const int n = static_cast<int>(std::floor(radius / step));
+  for (int a = -n; a <= n; ++a)
+    for (int b = -n; b <= n; ++b)
+      for (int c = -n; c <= n; ++c) {
+        const Vec3 v = Vec3(a, b, c) * step;
+        if (v.norm() > radius + kBallTolerance) continue;
+        const Mat3 R = expSO3(v) * R0;
+        double sum = 0.0;
+        for (std::size_t q = 0; q < world.size(); ++q) sum += base(to_world[q] * (R * world[q]));
+        scored.push_back({world.empty() ? 0.0 : sum / static_cast<double>(world.size()), R});
+      }
+  std::stable_sort(scored.begin(), scored.end(), [](const Scored& x, const Scored& y) { return x.score > y.score; });
+  std::vector<Mat3> out;
+  for (const Scored& c : scored) {
+    if (static_cast<int>(out.size()) >= s.static_search_candidates) break;
+    bool far = true;
+    for (const Mat3& R : out)
+      far = far && Eigen::AngleAxisd(R.transpose() * c.R).angle() >= s.normal_search_separation_deg * kDeg;
+    if (far) out.push_back(c.R);
+  }
+  return out;
+}
+
+}  // namespace rigcal
