@@ -236,10 +236,15 @@ initial_guess:
   # default 10) or overlap_max_translation_m (m, default 0.5) is discarded.
   overlap_max_rotation_deg: 10.0
   overlap_max_translation_m: 0.5
-  # Static search: rotations on a grid of static_search_step_deg (deg, default 15) within
-  # static_search_radius_deg (deg, default 60) of the given guess (180 without one).
+  # Static search: rotations on a grid of static_search_step_deg (deg, default 5) within
+  # static_search_radius_deg (deg, default 60) of the given guess (180 without one), scored by the
+  # agreement of their surface normals with the base scan's; the static_search_candidates best
+  # (default 24) go on to the overlap fits, and after the coarse fit only those within
+  # static_fine_share_margin (default 0.05) of the best inlier share get the fine fit.
   static_search_radius_deg: 60.0
-  static_search_step_deg: 15.0
+  static_search_step_deg: 5.0
+  static_search_candidates: 24
+  static_fine_share_margin: 0.05
   # Candidate searches: ICP iterations per candidate (default 8), candidates refined (default 5),
   # inlier distance of the candidate score (m, default 0.3).
   static_candidate_iterations: 8

@@ -128,6 +128,8 @@ void expectSame(const InitialGuessSettings& c, const InitialGuessSettings& d) {
   EXPECT_EQ(c.overlap_max_translation_m, d.overlap_max_translation_m);
   EXPECT_EQ(c.static_search_radius_deg, d.static_search_radius_deg);
   EXPECT_EQ(c.static_search_step_deg, d.static_search_step_deg);
+  EXPECT_EQ(c.static_search_candidates, d.static_search_candidates);
+  EXPECT_EQ(c.static_fine_share_margin, d.static_fine_share_margin);
   EXPECT_EQ(c.static_candidate_iterations, d.static_candidate_iterations);
   EXPECT_EQ(c.static_refine_candidates, d.static_refine_candidates);
   EXPECT_EQ(c.static_score_distance_m, d.static_score_distance_m);

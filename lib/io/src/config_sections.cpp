@@ -132,8 +132,8 @@ void bindInitialGuess(MapReader& r, InitialGuessSettings& s) {
            "max_rig_extent_m", "max_hand_eye_rotation_rms_deg", "normal_search_step_deg", "normal_search_keyframes",
            "normal_search_cell_deg", "normal_search_candidates", "normal_search_separation_deg",
            "overlap_max_rotation_deg", "overlap_max_translation_m", "static_search_radius_deg",
-           "static_search_step_deg", "static_candidate_iterations", "static_refine_candidates",
-           "static_score_distance_m"});
+           "static_search_step_deg", "static_search_candidates", "static_fine_share_margin",
+           "static_candidate_iterations", "static_refine_candidates", "static_score_distance_m"});
   section(r, "odometry", s.odometry, bindOdometry);
   section(r, "hand_eye", s.hand_eye, bindHandEye);
   integerField(r, "overlap_keyframes", s.overlap_keyframes, 1, 1'000'000);
@@ -151,6 +151,8 @@ void bindInitialGuess(MapReader& r, InitialGuessSettings& s) {
   r.number("overlap_max_translation_m", s.overlap_max_translation_m, 0.0, 1e4, true);
   r.number("static_search_radius_deg", s.static_search_radius_deg, 0.0, 180.0, true);
   r.number("static_search_step_deg", s.static_search_step_deg, 0.0, 180.0, true);
+  integerField(r, "static_search_candidates", s.static_search_candidates, 1, 1'000'000);
+  r.number("static_fine_share_margin", s.static_fine_share_margin, 0.0, 1.0);
   integerField(r, "static_candidate_iterations", s.static_candidate_iterations, 1, 1'000'000);
   integerField(r, "static_refine_candidates", s.static_refine_candidates, 1, 1'000'000);
   r.number("static_score_distance_m", s.static_score_distance_m, 0.0, 1e4, true);
@@ -275,6 +277,8 @@ void dumpCalibrateSections(std::ostringstream& o, const Config& c) {
     << "\n  overlap_max_translation_m: " << num(g.overlap_max_translation_m)
     << "\n  static_search_radius_deg: " << num(g.static_search_radius_deg)
     << "\n  static_search_step_deg: " << num(g.static_search_step_deg)
+    << "\n  static_search_candidates: " << g.static_search_candidates
+    << "\n  static_fine_share_margin: " << num(g.static_fine_share_margin)
     << "\n  static_candidate_iterations: " << g.static_candidate_iterations
     << "\n  static_refine_candidates: " << g.static_refine_candidates
     << "\n  static_score_distance_m: " << num(g.static_score_distance_m) << "\n";

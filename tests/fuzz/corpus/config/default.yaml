@@ -3,9 +3,13 @@
 # ("config.yaml:12: lidars.left.initial_extrinsc: unknown key (did you mean 'initial_extrinsic'?)").
 # Units: metres, degrees (human-facing angles), seconds. Reference: docs/config.md.
 
-# Sweep directory (required): one folder per lidar, one scan per file named <stamp_ns>.pcd|.ply|.bin,
-# optional poses.txt (TUM). A relative path is relative to this file's folder.
+# The recording (required): a sweep directory (one folder per lidar, one scan per file named
+# <stamp_ns>.pcd|.ply|.bin, optional poses.txt), or a ROS bag (.mcap, .db3, .bag, a rosbag2 folder) or
+# a list of bags of one recording, each lidar then naming its `topic`. Relative to this file's folder.
 data: sweep/
+
+# Initial base poses T_W_B as a TUM file; "" (default) = the sweep directory's poses.txt if present.
+poses: ""
 
 # Name of the base lidar (required): the frame B every extrinsic T_B_L is expressed in.
 base_lidar: top
@@ -25,6 +29,9 @@ lidars:
     # (m, default 200) are dropped.
     min_range_m: 0.3
     max_range_m: 200.0
+    # The lidar's PointCloud2 / livox CustomMsg topic when `data` is a ROS bag ("" default; required
+    # then, and an error with a sweep directory).
+    topic: ""
   left:
     initial_extrinsic: {translation_m: [0.0, 0.6, -0.35], rpy_deg: [0.0, 0.0, 90.0]}
   right:
@@ -229,10 +236,15 @@ initial_guess:
   # default 10) or overlap_max_translation_m (m, default 0.5) is discarded.
   overlap_max_rotation_deg: 10.0
   overlap_max_translation_m: 0.5
-  # Static search: rotations on a grid of static_search_step_deg (deg, default 15) within
-  # static_search_radius_deg (deg, default 60) of the given guess (180 without one).
+  # Static search: rotations on a grid of static_search_step_deg (deg, default 5) within
+  # static_search_radius_deg (deg, default 60) of the given guess (180 without one), scored by the
+  # agreement of their surface normals with the base scan's; the static_search_candidates best
+  # (default 24) go on to the overlap fits, and after the coarse fit only those within
+  # static_fine_share_margin (default 0.05) of the best inlier share get the fine fit.
   static_search_radius_deg: 60.0
-  static_search_step_deg: 15.0
+  static_search_step_deg: 5.0
+  static_search_candidates: 24
+  static_fine_share_margin: 0.05
   # Candidate searches: ICP iterations per candidate (default 8), candidates refined (default 5),
   # inlier distance of the candidate score (m, default 0.3).
   static_candidate_iterations: 8
