@@ -40,6 +40,8 @@ struct SimulateOptions {
   std::string base_lidar;            // --base-lidar
   std::vector<std::string> exclude;  // --exclude-lidar
   double stop_scan_s = 0.0;          // --stop-scan-s (0: each lidar's scan period)
+  std::string errors = "none";       // --errors none | realistic
+  std::map<std::string, std::string> error_source;  // --error-<source> on | off
   sim::SimulationSettings settings;
   std::string command;  // canonical command line (without --out, --threads, --force)
 };
@@ -119,6 +121,24 @@ int run(SimulateOptions& o) {
     return kUsage;
   }
   if (!o.axis_offset.empty()) s.sweep.axis_offset_m = Vec3(o.axis_offset[0], o.axis_offset[1], 0.0);
+  if (!sim::parseErrorPreset(o.errors, &s.errors)) {
+    std::cerr << "rigcal simulate: --errors: expected none | realistic, found '" << o.errors << "'\n";
+    return kUsage;
+  }
+  {
+    bool* flags[] = {&s.errors.beam_intrinsics, &s.errors.range_model, &s.errors.mixed_pixels,
+                     &s.errors.surfaces, &s.errors.scan_level};
+    const char* names[] = {"beam-intrinsics", "range-model", "mixed-pixels", "surfaces", "scan-level"};
+    for (int i = 0; i < 5; ++i) {
+      const std::string& v = o.error_source[names[i]];
+      if (v.empty()) continue;
+      if (v != "on" && v != "off") {
+        std::cerr << "rigcal simulate: --error-" << names[i] << ": expected on | off, found '" << v << "'\n";
+        return kUsage;
+      }
+      *flags[i] = v == "on";
+    }
+  }
   s.noise.dropout = !o.no_dropout;
   s.num_threads = o.threads;
   if (o.init_error_deg < 0 || o.init_error_m < 0) {
@@ -267,6 +287,13 @@ Command registerSimulate(CLI::App& parent, int argc, char** argv) {
   app->add_option("--noise-scale", s.noise.scale, "multiplies every lidar's range and angle noise (0 = none)")
       ->capture_default_str();
   app->add_flag("--no-dropout", o->no_dropout, "no random dropout of returns");
+  app->add_option("--errors", o->errors,
+                  "error sources beyond the point noise: none | realistic (all five below, docs/simulator.md)")
+      ->capture_default_str();
+  for (const char* source : {"beam-intrinsics", "range-model", "mixed-pixels", "surfaces", "scan-level"}) {
+    app->add_option(std::string("--error-") + source, o->error_source[source],
+                    std::string("on | off: this error source, whatever --errors says (docs/simulator.md)"));
+  }
   app->add_option("--seed", s.seed, "random seed: same seed, same bytes")->capture_default_str();
   app->add_option("--init-error-deg", o->init_error_deg,
                   "rotation error of the config's initial extrinsics, random axis from the seed [deg]")

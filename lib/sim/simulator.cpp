@@ -11,6 +11,11 @@ namespace rigcal::sim {
 
 namespace {
 constexpr double kDeg = M_PI / 180.0;
+// Full beam divergence: Velodyne VLP-16 manual 3.0 mrad (horizontal); Livox MID-40 / AVIA
+// datasheets 0.28 deg (vertical) [rad].
+constexpr double kSpinningDivergenceRad = 3.0e-3;
+constexpr double kRosetteDivergenceRad = 0.28 * M_PI / 180.0;
+constexpr std::uint64_t kScanErrorTag = 0x5ca7e77;
 
 struct ScanJob {
   std::size_t lidar = 0;   // index into the result's lidars
@@ -26,14 +31,38 @@ void orthoBasis(const Vec3& d, Vec3* e1, Vec3* e2) {
 }
 
 // Ray-casts one scan. Each point is measured in the lidar frame at its own firing time, so a
-// moving rig gives motion-distorted scans (the consumer deskews with time_s).
+// moving rig gives motion-distorted scans (the consumer deskews with time_s). The error sources
+// of error_model.h draw from err_rng only and apply only when enabled, so with none enabled the
+// scan is exactly the point-noise model's.
 Scan simulateScan(const Scene& scene, const SimulatedLidar& lidar, const Trajectory& trajectory,
-                  std::int64_t stamp_ns, bool moving, const NoiseSettings& noise, Rng rng) {
+                  std::int64_t stamp_ns, bool moving, const NoiseSettings& noise, Rng rng,
+                  const ErrorSettings& errors, const std::vector<FaceWarp>& warps, Rng err_rng) {
   const LidarModel& m = lidar.model;
   const double t0 = trajectory.timeOf(stamp_ns);
   const std::vector<Beam> beams = scanBeams(m, t0);
   const double sigma_r = lidar.range_sigma_m, sigma_a = lidar.angle_sigma_deg * kDeg;
   const double dropout = noise.dropout ? m.noise.dropout : 0.0;
+  const bool realistic = errors.any();
+  const LidarErrors& le = lidar.errors;
+
+  // Scan-level errors: the true time of a moving scan, the residual motion of a still one.
+  double t_true = t0;
+  SE3 T_B_jitter = SE3::Identity();
+  if (realistic) {
+    const double n_t = err_rng.normal();
+    const Vec3 n_rot(err_rng.normal(), err_rng.normal(), err_rng.normal());
+    const Vec3 n_tr(err_rng.normal(), err_rng.normal(), err_rng.normal());
+    if (errors.scan_level) {
+      if (moving) {
+        t_true = t0 + le.clock_offset_s + errors.timestamp_jitter_s * n_t;
+      } else {
+        T_B_jitter = makeSE3(expSO3(errors.stop_residual_rotation_deg * kDeg * n_rot),
+                             errors.stop_residual_translation_m * n_tr);
+      }
+    }
+  }
+  const double divergence_rad = m.kind == LidarKind::kSpinning ? kSpinningDivergenceRad : kRosetteDivergenceRad;
+  const double half_fov_rad = 0.5 * std::max(m.fov_h_deg, m.fov_v_deg) * kDeg;
 
   Scan scan;
   scan.stamp_ns = stamp_ns;
@@ -43,18 +72,36 @@ Scan simulateScan(const Scene& scene, const SimulatedLidar& lidar, const Traject
   scan.time_s.reserve(beams.size());
   scan.label.reserve(beams.size());
 
-  SE3 T_S_L = trajectory.T_S_B(t0) * lidar.T_B_L;
+  SE3 T_S_L = trajectory.T_S_B(t_true) * T_B_jitter * lidar.T_B_L;
   double pose_dt = 0.0;
-  for (const Beam& beam : beams) {
+  const std::size_t channels = std::max<std::size_t>(1, m.vertical_angles_deg.size());
+  for (std::size_t i = 0; i < beams.size(); ++i) {
+    const Beam& beam = beams[i];
     if (moving && beam.dt_s != pose_dt) {
       pose_dt = beam.dt_s;
-      T_S_L = trajectory.T_S_B(t0 + pose_dt) * lidar.T_B_L;
+      T_S_L = trajectory.T_S_B(t_true + pose_dt) * T_B_jitter * lidar.T_B_L;
     }
     // Draw all numbers of a ray whether or not it returns, so the stream stays aligned.
     const double u_drop = rng.uniform();
     const double n_r = rng.normal(), n_a1 = rng.normal(), n_a2 = rng.normal();
+    double n_rough = 0.0, u_mix = 1.0, w_mix = 0.0, u_side = 0.0;
+    if (realistic) {
+      n_rough = err_rng.normal();
+      u_mix = err_rng.uniform();
+      w_mix = err_rng.uniform();
+      u_side = err_rng.uniform();
+    }
     if (u_drop < dropout) continue;
-    const Vec3 dir_S = T_S_L.linear() * beam.dir_L;
+    // The ray leaves along its true direction (beam intrinsics); the lidar reports its range
+    // along the nominal one.
+    const std::size_t ch = m.kind == LidarKind::kSpinning ? i % channels : 0;
+    Vec3 dir_true_L = beam.dir_L;
+    if (realistic && errors.beam_intrinsics && m.kind == LidarKind::kSpinning) {
+      const double el = std::asin(std::clamp(beam.dir_L.z(), -1.0, 1.0)) + le.elevation_rad[ch];
+      const double az = std::atan2(beam.dir_L.y(), beam.dir_L.x()) + le.azimuth_rad[ch];
+      dir_true_L = Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    }
+    const Vec3 dir_S = T_S_L.linear() * dir_true_L;
     const auto hit = scene.cast(T_S_L.translation(), dir_S, m.min_range_m, m.max_range_m);
     if (!hit) continue;
     const Face& face = scene.faces[static_cast<std::size_t>(hit->face_index)];
@@ -62,7 +109,43 @@ Scan simulateScan(const Scene& scene, const SimulatedLidar& lidar, const Traject
     Vec3 e1, e2;
     orthoBasis(beam.dir_L, &e1, &e2);
     const Vec3 dir_noisy = (beam.dir_L + sigma_a * (n_a1 * e1 + n_a2 * e2)).normalized();
-    const double range = hit->range_m + sigma_r * n_r;
+    double range = hit->range_m + sigma_r * n_r;
+    if (realistic) {
+      const double cos_inc = std::max(std::abs(face.normal().dot(dir_S)), 0.1);
+      double r = hit->range_m;
+      if (errors.surfaces) {
+        // The surface lies delta off the face's plane along its normal: the ray meets it
+        // delta / (n . d) farther (first order in delta).
+        const Vec3 q = T_S_L.translation() + r * dir_S - face.center;
+        const double delta = warps[static_cast<std::size_t>(hit->face_index)].offset(face, q.dot(face.axis_u), q.dot(face.axis_v)) +
+                             errors.roughness_sigma_m * n_rough;
+        const double nd = face.normal().dot(dir_S);
+        r += delta / (nd >= 0.0 ? std::max(nd, 0.1) : std::min(nd, -0.1));
+      }
+      if (errors.mixed_pixels && u_mix < errors.mixed_pixel_probability) {
+        // The edge of the footprint, half a divergence off the centre across the ray.
+        Vec3 f1, f2;
+        orthoBasis(dir_S, &f1, &f2);
+        const Vec3 side = (u_side < 0.25 ? f1 : u_side < 0.5 ? -f1 : u_side < 0.75 ? f2 : -f2);
+        const Vec3 dir_edge = (dir_S + 0.5 * divergence_rad * side).normalized();
+        const auto edge = scene.cast(T_S_L.translation(), dir_edge, m.min_range_m, m.max_range_m);
+        const double r_edge = edge ? edge->range_m : m.max_range_m;
+        if (std::abs(r_edge - r) > errors.mixed_pixel_min_gap_m && r_edge < m.max_range_m)
+          r += w_mix * (r_edge - r);
+      }
+      double sigma = sigma_r;
+      if (errors.range_model) {
+        const double tan_inc = std::sqrt(std::max(0.0, 1.0 - cos_inc * cos_inc)) / cos_inc;
+        sigma = sigma_r * (1.0 + errors.range_noise_growth_per_100m * r / 100.0) / std::sqrt(cos_inc);
+        r -= 0.25 * r * divergence_rad * std::min(tan_inc, 10.0);  // leading edge of the footprint
+        if (m.kind == LidarKind::kRosette) {
+          const double off = std::acos(std::clamp(beam.dir_L.x(), -1.0, 1.0)) / std::max(half_fov_rad, 1e-6);
+          r += le.pattern_bias_m * off * off;
+        }
+      }
+      if (errors.beam_intrinsics) r = (1.0 + le.range_scale) * r + le.range_offset_common_m + le.range_offset_m[ch];
+      range = r + sigma * n_r;
+    }
     points.push_back(range * dir_noisy);
     const double incidence = std::abs(face.normal().dot(dir_S));
     scan.intensity.push_back(static_cast<float>(255.0 * face.reflectivity * incidence));
@@ -154,6 +237,7 @@ SimulationResult simulate(const SimulationSettings& settings) {
     sl.angle_sigma_deg = rl.model.noise.angle_sigma_deg * settings.noise.scale;
     sl.T_B_L = rl.T_B_L;
     sl.clock_offset_s = rl.clock_offset_s;
+    sl.errors = drawLidarErrors(settings.errors, rl.model, k == 0, settings.seed, k);
     std::vector<double> starts;
     if (stop_and_go) {
       for (int j = 0; j < trajectory.stopCount(); ++j) starts.push_back(trajectory.stopTime(j) + rl.clock_offset_s);
@@ -183,6 +267,7 @@ SimulationResult simulate(const SimulationSettings& settings) {
   }
   result.T_S_W = trajectory.T_S_B(trajectory.timeOf(result.keyframe_stamps_ns.front()));
 
+  const std::vector<FaceWarp> warps = drawFaceWarps(settings.errors, scene.faces, settings.seed);
   // Every scan has its own random stream, so the output does not depend on the thread count.
   std::atomic<std::size_t> next{0};
   auto worker = [&]() {
@@ -190,7 +275,9 @@ SimulationResult simulate(const SimulationSettings& settings) {
       const ScanJob& job = jobs[i];
       SimulatedLidar& sl = result.lidars[job.lidar];
       sl.scans[job.scan] = simulateScan(scene, sl, trajectory, job.stamp_ns, !stop_and_go,
-                                        settings.noise, Rng(mixSeed(settings.seed, job.lidar, job.scan)));
+                                        settings.noise, Rng(mixSeed(settings.seed, job.lidar, job.scan)),
+                                        settings.errors, warps,
+                                        Rng(mixSeed(mixSeed(settings.seed, kScanErrorTag), job.lidar, job.scan)));
     }
   };
   const int n_threads = std::max(1, settings.num_threads);

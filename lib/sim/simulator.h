@@ -12,6 +12,7 @@
 
 #include "core/scan.h"
 #include "core/se3.h"
+#include "sim/error_model.h"
 #include "sim/lidar_model.h"
 #include "sim/rig.h"
 #include "sim/scene.h"
@@ -29,6 +30,7 @@ struct SimulationSettings {
   Rig rig;                     ///< e.g. builtinRig("car-roof-4") or io::loadRigFile(...)
   SweepSettings sweep;
   NoiseSettings noise;
+  ErrorSettings errors;        ///< error sources beyond the point noise (all off by default)
   std::uint64_t seed = 1;      ///< every random draw derives from it (same seed, same output)
   int num_threads = 1;         ///< scans simulated in parallel; output does not depend on it
 };
@@ -46,6 +48,7 @@ struct SimulatedLidar {
   double angle_sigma_deg = 0.0;
   SE3 T_B_L = SE3::Identity();  ///< true extrinsic
   double clock_offset_s = 0.0;
+  LidarErrors errors;           ///< the intrinsic errors drawn for this capture (zero when off)
   std::vector<Scan> scans;      ///< points in L at each point's time; label = plane id
 };
 
