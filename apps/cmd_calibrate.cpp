@@ -64,6 +64,9 @@ int runCalibrateOnce(const CalibrateOptions& o) {
     settings.cancelled = [] { return interruptRequested(); };
     const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     settings.num_threads = o.threads > 0 ? o.threads : (config.threads > 0 ? config.threads : hw);
+    settings.uncertainty = config.uncertainty;
+    settings.covariance.max_stddev_rotation_deg = config.max_stddev_rotation_deg;
+    settings.covariance.max_stddev_translation_m = config.max_stddev_translation_m;
     spdlog::info("rigcal calibrate: resolved config\n{}", dumpConfig(config));
     CalibrationRun run = calibrate(config, settings, [](const std::string& m) { spdlog::info("  {}", m); });
     spdlog::info("writing {}", o.out);

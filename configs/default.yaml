@@ -59,5 +59,30 @@ keyframes:
   still_angle_deg: 0.2
   still_distance_m: 0.02
 
+uncertainty:
+  # Measure the covariance terms beyond point noise on the capture (default true; docs/algorithms.md
+  # "Reported covariance"); false reports the point-noise covering alone.
+  enabled: true
+  # Jackknife: contiguous blocks of keyframes left out in turn (a static capture: sectors of the
+  # scene by azimuth; default 6; 0 = off).
+  jackknife_blocks: 6
+  # Association spread: the voxel grid shifted by these fractions of the finest root voxel (default
+  # [0.5]) and the root voxel scaled by these factors (default [0.75, 1.5]).
+  grid_shifts: [0.5]
+  root_size_factors: [0.75, 1.5]
+  # Consider term: 1-sigma of errors common to every beam of a lidar: range offset (m, default
+  # 0.005), range scale (default 0.0003), elevation and azimuth offset (deg, default 0.01 each);
+  # 0 leaves one out.
+  consider_range_offset_m: 0.005
+  consider_range_scale: 0.0003
+  consider_elevation_deg: 0.01
+  consider_azimuth_deg: 0.01
+  # LM iterations of every warm-started re-solve (default 8).
+  resolve_iterations: 8
+  # A lidar is `ok` only when every 1-sigma of its reported covariance is within these limits
+  # (deg, default 0.1; m, default 0.01).
+  max_stddev_rotation_deg: 0.1
+  max_stddev_translation_m: 0.01
+
 # Worker threads (default 0 = all hardware threads).
 threads: 0

@@ -40,10 +40,21 @@ struct LidarResult {
   std::string name;
   SE3 T_base_lidar = SE3::Identity();
   SE3 T_base_lidar_initial = SE3::Identity();
-  /// 6x6 of [rx ry rz tx ty tz], left [+] in the base frame: the covering of the Laplace form
-  /// below and the two sandwich forms (covariance.h ExtrinsicCovariance)
+  /// 6x6 of [rx ry rz tx ty tz], left [+] in the base frame: the covering of the point-noise
+  /// forms (covariance.h ExtrinsicCovariance), the jackknife and the association spread, plus the
+  /// consider term (docs/algorithms.md "Reported covariance"); the point-noise covering alone
+  /// when the uncertainty step is off.
   Mat6 covariance = Mat6::Zero();
   Mat6 covariance_laplace = Mat6::Zero();  ///< 2 sigma^2 H^-1 form, poses marginalised first
+  /// The terms (zero when not measured): the covering of the Laplace and sandwich forms, the
+  /// keyframe-block jackknife, the association spread, the consider term of the range intrinsics.
+  Mat6 covariance_point_noise = Mat6::Zero();
+  Mat6 covariance_jackknife = Mat6::Zero();
+  Mat6 covariance_association = Mat6::Zero();
+  Mat6 covariance_consider = Mat6::Zero();
+  /// The term that dominates `covariance`: "point noise", "association", "scan-to-scan
+  /// variation" or "sensor intrinsics" (empty for the base lidar).
+  std::string limited_by;
   Observability observability;
   double residual_rms_m_before = 0.0;
   double residual_rms_m = 0.0;             ///< after

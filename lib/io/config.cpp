@@ -226,12 +226,44 @@ void bindKeyframes(MapReader& r, KeyframeSettings& k) {
   r.finish();
 }
 
+std::vector<double> numberList(MapReader& r, const std::string& key, const std::vector<double>& fallback) {
+  if (!r.has(key)) return fallback;
+  const YAML::Node n = r.take(key);
+  if (!n.IsSequence()) r.fail(n, "expected a list of numbers, found " + describe(n), key);
+  std::vector<double> out;
+  for (const auto& e : n) out.push_back(r.asNumber(e, key));
+  return out;
+}
+
+void bindUncertainty(MapReader& r, Config& c) {
+  UncertaintySettings& u = c.uncertainty;
+  r.known({"enabled", "jackknife_blocks", "grid_shifts", "root_size_factors", "consider_range_offset_m",
+           "consider_range_scale", "consider_elevation_deg", "consider_azimuth_deg", "resolve_iterations", "max_stddev_rotation_deg", "max_stddev_translation_m"});
+  r.boolean("enabled", u.enabled);
+  long long blocks = u.jackknife_blocks, iterations = u.resolve_iterations;
+  r.integer("jackknife_blocks", blocks, 0, 1000);
+  r.integer("resolve_iterations", iterations, 1, 1000);
+  u.jackknife_blocks = static_cast<int>(blocks);
+  u.resolve_iterations = static_cast<int>(iterations);
+  u.grid_shifts = numberList(r, "grid_shifts", u.grid_shifts);
+  u.root_size_factors = numberList(r, "root_size_factors", u.root_size_factors);
+  r.number("consider_range_offset_m", u.consider_range_offset_m, 0.0, 10.0);
+  r.number("consider_range_scale", u.consider_range_scale, 0.0, 1.0);
+  r.number("consider_elevation_deg", u.consider_elevation_deg, 0.0, 10.0);
+  r.number("consider_azimuth_deg", u.consider_azimuth_deg, 0.0, 10.0);
+  r.number("max_stddev_rotation_deg", c.max_stddev_rotation_deg, 0.0, 180.0, true);
+  r.number("max_stddev_translation_m", c.max_stddev_translation_m, 0.0, 1e3, true);
+  std::string why;
+  if (!u.isValid(&why)) r.fail(r.node(), why);
+  r.finish();
+}
+
 Config bindConfig(const YAML::Node& root, const std::string& file, const std::string& base_dir) {
   Config c;
   c.source_path = file;
   MapReader r(root, "", file);
   if (root.IsNull()) r.fail(root, "empty config: expected at least data, base_lidar and lidars");
-  r.known({"data", "base_lidar", "lidars", "capture", "keyframes", "threads"});
+  r.known({"data", "base_lidar", "lidars", "capture", "keyframes", "uncertainty", "threads"});
 
   const YAML::Node data = r.require("data");
   if (!data.IsScalar() || data.Scalar().empty()) r.fail(data, "expected a folder path, found " + describe(data), "data");
@@ -270,6 +302,10 @@ Config bindConfig(const YAML::Node& root, const std::string& file, const std::st
   if (r.has("keyframes")) {
     MapReader kr(r.take("keyframes"), "keyframes", file);
     bindKeyframes(kr, c.keyframes);
+  }
+  if (r.has("uncertainty")) {
+    MapReader ur(r.take("uncertainty"), "uncertainty", file);
+    bindUncertainty(ur, c);
   }
   long long threads = c.threads;
   r.integer("threads", threads, 0, 1024);
@@ -358,6 +394,21 @@ std::string dumpConfig(const Config& c) {
     << "\n  stop_and_go: " << (c.keyframes.stop_and_go ? "true" : "false")
     << "\n  still_angle_deg: " << num(c.keyframes.still_angle_deg)
     << "\n  still_distance_m: " << num(c.keyframes.still_distance_m) << "\n";
+  const UncertaintySettings& u = c.uncertainty;
+  auto list = [](const std::vector<double>& v) {
+    std::string t = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) t += (i ? ", " : "") + num(v[i]);
+    return t + "]";
+  };
+  o << "uncertainty:\n  enabled: " << (u.enabled ? "true" : "false") << "\n  jackknife_blocks: " << u.jackknife_blocks
+    << "\n  grid_shifts: " << list(u.grid_shifts) << "\n  root_size_factors: " << list(u.root_size_factors)
+    << "\n  consider_range_offset_m: " << num(u.consider_range_offset_m)
+    << "\n  consider_range_scale: " << num(u.consider_range_scale)
+    << "\n  consider_elevation_deg: " << num(u.consider_elevation_deg)
+    << "\n  consider_azimuth_deg: " << num(u.consider_azimuth_deg)
+    << "\n  resolve_iterations: " << u.resolve_iterations
+    << "\n  max_stddev_rotation_deg: " << num(c.max_stddev_rotation_deg)
+    << "\n  max_stddev_translation_m: " << num(c.max_stddev_translation_m) << "\n";
   o << "threads: " << c.threads << "\n";
   return o.str();
 }

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "core/covariance_terms.h"
 #include "core/se3.h"
 #include "io/point_file.h"
 
@@ -68,6 +69,12 @@ struct Config {
   std::vector<LidarSettings> lidars;  ///< key `lidars`, in file order
   CaptureSettings capture;
   KeyframeSettings keyframes;
+  /// Key `uncertainty`: the measured covariance terms (docs/config.md).
+  UncertaintySettings uncertainty;
+  /// Keys uncertainty.max_stddev_rotation_deg / max_stddev_translation_m: a lidar is `ok` only
+  /// when every 1-sigma of its reported covariance is within these [deg], [m].
+  double max_stddev_rotation_deg = 0.1;
+  double max_stddev_translation_m = 0.01;
   int threads = 0;           ///< worker threads; 0 = all hardware threads
 
   /// The lidar named `name`, or nullptr.

@@ -1,5 +1,6 @@
 // OUT/report.txt (io/report.h reportText): the summary table first, then the details.
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "io/number_text.h"
@@ -146,7 +147,20 @@ std::string reportText(const CalibrationResult& r, const std::vector<SharedPlane
            fixedText(l.residual_rms_m * 1000, 2) + " mm after; noise sigma " + fixedText(l.noise_sigma_m * 1000, 2) +
            " mm (" + (l.noise_estimated ? "estimated" : "given") + "); " + std::to_string(l.features) + " features, " +
            std::to_string(l.points) + " points, " + std::to_string(l.scans) + " scans\n";
-    out += wrapped("observability: " + report::observabilityWords(l), "  ") + "\n";
+    out += wrapped("observability: " + report::observabilityWords(l), "  ");
+    if (!l.limited_by.empty()) {
+      // Each term's largest 1-sigma (rotation, translation), so the reader sees what the covering is made of.
+      auto sig = [](const Mat6& m) {
+        return fixedText(std::sqrt(std::max(0.0, m.diagonal().head<3>().maxCoeff())) * 180.0 / M_PI, 4) + " deg / " +
+               fixedText(std::sqrt(std::max(0.0, m.diagonal().tail<3>().maxCoeff())) * 1000.0, 2) + " mm";
+      };
+      out += wrapped("uncertainty limited by " + l.limited_by + " (largest 1-sigma: point noise " +
+                         sig(l.covariance_point_noise) + ", scan-to-scan (jackknife) " + sig(l.covariance_jackknife) +
+                         ", association " + sig(l.covariance_association) + ", sensor intrinsics (consider) " +
+                         sig(l.covariance_consider) + "; reported " + sig(l.covariance) + ")",
+                     "  ");
+    }
+    out += "\n";
   }
   if (!r.pairs.empty()) {
     out += "LIDAR PAIRS (T_a_b = T_base_a^-1 T_base_b maps points of b into a; 1-sigma in frame a)\n" +

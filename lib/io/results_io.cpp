@@ -168,6 +168,17 @@ LidarResult readLidar(const Reader& rd, const std::string& name, const YAML::Nod
   if (n["covariance_laplace"]) {
     l.covariance_laplace = rd.matrix<6, 6>(n["covariance_laplace"], ctx + ".covariance_laplace");
   }
+  if (const YAML::Node terms = n["covariance_terms"]) {
+    const std::pair<const char*, Mat6*> named[] = {{"point_noise", &l.covariance_point_noise},
+                                                   {"jackknife", &l.covariance_jackknife},
+                                                   {"association", &l.covariance_association},
+                                                   {"consider", &l.covariance_consider}};
+    for (const auto& [key, m] : named) {
+      const std::string tctx = ctx + ".covariance_terms." + key;
+      if (terms[key]) *m = rd.matrix<6, 6>(rd.need(terms[key], tctx, "covariance"), tctx + ".covariance");
+    }
+  }
+  l.limited_by = rd.getOr<std::string>(n, ctx, "limited_by", "a string", "");
   return l;
 }
 

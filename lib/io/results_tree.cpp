@@ -73,6 +73,19 @@ Json lidarTree(const LidarResult& l) {
   j["scans"] = l.scans;
   j["T_base_lidar_initial"] = rows(l.T_base_lidar_initial.matrix());
   j["covariance_laplace"] = rows(l.covariance_laplace);
+  // The terms of the reported covariance (docs/output-format.md "Covariance terms").
+  Json terms = Json::object();
+  const std::pair<const char*, const Mat6*> named[] = {{"point_noise", &l.covariance_point_noise},
+                                                       {"jackknife", &l.covariance_jackknife},
+                                                       {"association", &l.covariance_association},
+                                                       {"consider", &l.covariance_consider}};
+  for (const auto& [key, m] : named) {
+    Json t = Json::object();
+    putCovariance(t, *m);
+    terms[key] = t;
+  }
+  j["covariance_terms"] = terms;
+  j["limited_by"] = l.limited_by;
   return j;
 }
 

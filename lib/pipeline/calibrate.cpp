@@ -14,6 +14,7 @@
 #include "io/error.h"
 #include "io/outputs.h"
 #include "pipeline/initial_guess.h"
+#include "pipeline/uncertainty.h"
 #include "io/report.h"
 #include "io/results_io.h"
 
@@ -205,7 +206,42 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
   // consistent in Monte Carlo (tests/slow/test_rig_nees.cpp) but on the sample sweep it is
   // 4-7x too small (NEES 35-45 vs the 99% bound 16.8): there the error is dominated by the
   // association (voxel cuts, trimming), not by point noise. It is kept alongside, not reported.
-  const ExtrinsicCovariance cov = extrinsicCovariance(problem, state, settings.covariance);
+  ExtrinsicCovariance cov = extrinsicCovariance(problem, state, settings.covariance);
+  result.runtime.push_back({"covariance", since(t_cov)});
+
+  // The terms measured on the capture (pipeline/uncertainty.h): re-solutions from the solution.
+  const auto t_unc = Clock::now();
+  const Eigen::MatrixXd point_noise = cov.covariance;
+  UncertaintyTerms terms;
+  if (settings.uncertainty.enabled && cov.covariance.rows() > 0) {
+    StageSettings stage = schedule.stage;
+    stage.noise_sigma_m = sigma;
+    const VoxelSettings finest = vs.forRound(static_cast<std::size_t>(schedule.rounds - 1));
+    const AssociateVariantFn variant = [&](const RigState& s, double root_size_m, const Vec3& shift_m) {
+      throwIfCancelled(settings.cancelled, "in the uncertainty step");
+      VoxelSettings v = finest;
+      v.schedule.clear();
+      v.root_voxel_size_m = root_size_m;
+      VoxelAssociator a(v);
+      AssociationInput vin = in;
+      vin.T_W_B = s.T_W_B;
+      vin.T_B_L = s.T_B_L;
+      // Binning p_W - shift is binning p_W on a grid whose origin is at +shift; the clusters stay
+      // in the lidar frames, so the features do not depend on the shift otherwise.
+      for (SE3& T : vin.T_W_B) T.translation() -= shift_m;
+      const AssociationResult r = a.associate(vin, 0);
+      if (!r.ok()) throw Error(ErrorKind::kData, "association (uncertainty step): " + r.message);
+      return r.features;
+    };
+    terms = measureUncertainty(settings.uncertainty, final_features, state, M, K, stage, finest.root_voxel_size_m,
+                               variant, cov.index, cov.covariance.rows());
+    cov.covariance = coveringOf(point_noise, {terms.jackknife, terms.association});
+    if (terms.consider.rows() == cov.covariance.rows()) cov.covariance += terms.consider;
+    if (log)
+      log("uncertainty: " + std::to_string(terms.solves) + " warm-started re-solves and " +
+          std::to_string(terms.linearisations) + " Newton steps in " + fmt(terms.seconds, 3) + " s");
+  }
+  result.runtime.push_back({"uncertainty", since(t_unc)});
 
   result.base_lidar = cap.lidars[0].name;
   result.keyframe_stamps_ns = cap.keyframe_stamps_ns;
@@ -235,10 +271,18 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
     if (k > 0) {
       lr.covariance = cov.block(k);
       lr.covariance_laplace = marginalBlock(cov.laplace, cov.index[k]);
+      lr.covariance_point_noise = marginalBlock(point_noise, cov.index[k]);
+      if (terms.jackknife.rows() > 0) lr.covariance_jackknife = marginalBlock(terms.jackknife, cov.index[k]);
+      if (terms.association.rows() > 0) lr.covariance_association = marginalBlock(terms.association, cov.index[k]);
+      if (terms.consider.rows() > 0) lr.covariance_consider = marginalBlock(terms.consider, cov.index[k]);
+      lr.limited_by = dominantTerm(lr.covariance_point_noise, lr.covariance_association, lr.covariance_jackknife,
+                                   lr.covariance_consider, settings.covariance.max_stddev_rotation_deg * M_PI / 180.0,
+                                   settings.covariance.max_stddev_translation_m);
       lr.observability = analyseObservability(lr.covariance, settings.covariance);
       if (!lr.observability.ok) {
         degenerate = true;
-        result.warnings.push_back("lidar " + lr.name + ": " + lr.observability.description);
+        result.warnings.push_back("lidar " + lr.name + ": " + lr.observability.description +
+                                  (lr.limited_by.empty() ? "" : " (limited by " + lr.limited_by + ")"));
       }
     } else {
       lr.observability.description = "base lidar (defines the frame)";
@@ -260,7 +304,6 @@ CalibrationRun calibrate(const Config& config, const CalibrateSettings& settings
       result.pairs.push_back(p);
     }
   }
-  result.runtime.push_back({"covariance", since(t_cov)});
   throwIfCancelled(settings.cancelled, "after the covariance");
   for (const auto& w : cap.warnings) result.warnings.push_back(w);
   if (!sr.converged) result.warnings.push_back("the last joint stage did not converge");

@@ -7,6 +7,7 @@
 
 #include "core/calibration_result.h"
 #include "core/covariance.h"
+#include "core/covariance_terms.h"
 #include "core/stages.h"
 #include "core/voxel/voxel_settings.h"
 #include "io/config.h"
@@ -20,6 +21,7 @@ struct CalibrateSettings {
   ScheduleSettings schedule;           ///< rounds x stages, LM settings
   VoxelSettings association;           ///< voxel association (noise models filled from the config)
   CovarianceSettings covariance;       ///< observability limits
+  UncertaintySettings uncertainty;     ///< the measured covariance terms (config uncertainty.*)
   InitialGuessSettings initial_guess;  ///< automatic initial extrinsics (`auto`, static captures)
   int num_threads = 1;
   /// Cancellation (SIGINT in the app): polled between scan files, at every stage boundary and

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/covariance.h"
 #include "io/config.h"
 #include "io/error.h"
 
@@ -51,6 +52,19 @@ TEST(Config, DefaultYamlDocumentsTheStructDefaults) {
   EXPECT_EQ(c.keyframes.stop_and_go, d.keyframes.stop_and_go);
   EXPECT_EQ(c.keyframes.still_angle_deg, d.keyframes.still_angle_deg);
   EXPECT_EQ(c.keyframes.still_distance_m, d.keyframes.still_distance_m);
+  EXPECT_EQ(c.uncertainty.enabled, d.uncertainty.enabled);
+  EXPECT_EQ(c.uncertainty.jackknife_blocks, d.uncertainty.jackknife_blocks);
+  EXPECT_EQ(c.uncertainty.grid_shifts, d.uncertainty.grid_shifts);
+  EXPECT_EQ(c.uncertainty.root_size_factors, d.uncertainty.root_size_factors);
+  EXPECT_EQ(c.uncertainty.consider_range_offset_m, d.uncertainty.consider_range_offset_m);
+  EXPECT_EQ(c.uncertainty.consider_range_scale, d.uncertainty.consider_range_scale);
+  EXPECT_EQ(c.uncertainty.consider_elevation_deg, d.uncertainty.consider_elevation_deg);
+  EXPECT_EQ(c.uncertainty.consider_azimuth_deg, d.uncertainty.consider_azimuth_deg);
+  EXPECT_EQ(c.uncertainty.resolve_iterations, d.uncertainty.resolve_iterations);
+  EXPECT_EQ(c.max_stddev_rotation_deg, d.max_stddev_rotation_deg);
+  EXPECT_EQ(c.max_stddev_translation_m, d.max_stddev_translation_m);
+  EXPECT_EQ(c.max_stddev_rotation_deg, CovarianceSettings{}.max_stddev_rotation_deg);
+  EXPECT_EQ(c.max_stddev_translation_m, CovarianceSettings{}.max_stddev_translation_m);
   EXPECT_EQ(c.threads, d.threads);
   // The documented example extrinsic: yaw 90 deg maps the lidar's x onto the base's y.
   const LidarSettings& left = *c.lidar("left");
@@ -110,6 +124,10 @@ TEST(Config, ErrorsNameFileLineAndKey) {
   } cases[] = {
       {"data: d\nbase_lidar: top\nlidars:\n  top: {}\n  left:\n    initial_extrinsc: auto\n",
        "config.yaml:6: lidars.left.initial_extrinsc: unknown key (did you mean 'initial_extrinsic'?)"},
+      {"data: d\nbase_lidar: top\nlidars:\n  top: {}\nuncertainty: {jackknife_blocks: 1}\n",
+       "config.yaml:5: uncertainty: jackknife_blocks must be 0 (off) or >= 2"},
+      {"data: d\nbase_lidar: top\nlidars:\n  top: {}\nuncertainty: {grid_shift: [0.5]}\n",
+       "uncertainty.grid_shift: unknown key (did you mean 'grid_shifts'?)"},
       {"data: d\nbase_lidar: top\nlidars:\n  top: {}\nkeyframe: {angle_deg: 5}\n",
        "config.yaml:5: keyframe: unknown key (did you mean 'keyframes'?)"},
       {"data: d\nbase_lidar: top\nlidars:\n  top:\n    noise: {range_sigma_m: abc}\n",

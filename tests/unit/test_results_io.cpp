@@ -106,7 +106,12 @@ TEST(ResultsIo, YamlHasExactlyTheDesignKeysWithValuesOfTheResult) {
                                         "residual_rms_m", "features"}));
     EXPECT_EQ(std::vector<std::string>(keys.begin() + 10, keys.end()),
               (std::vector<std::string>{"residual_rms_m_before", "noise_sigma_m", "noise_estimated", "points", "scans",
-                                        "T_base_lidar_initial", "covariance_laplace"}));
+                                        "T_base_lidar_initial", "covariance_laplace", "covariance_terms",
+                                        "limited_by"}));
+    EXPECT_EQ(keysOf(n["covariance_terms"]),
+              (std::vector<std::string>{"point_noise", "jackknife", "association", "consider"}));
+    EXPECT_EQ(Mat6(matrixOf(n["covariance_terms"]["association"]["covariance"])), l.covariance_association);
+    EXPECT_EQ(n["limited_by"].as<std::string>(), l.limited_by);
 
     EXPECT_EQ(Mat4(matrixOf(n["T_base_lidar"])), l.T_base_lidar.matrix()) << l.name;
     EXPECT_EQ(Vec3(vectorOf(n["translation_m"])), l.T_base_lidar.translation());
@@ -189,6 +194,11 @@ TEST(ResultsIo, WriteThenReadGivesTheSameResult) {
     expectSameTransform(y.T_base_lidar_initial, x.T_base_lidar_initial);
     EXPECT_EQ(y.covariance, x.covariance);
     EXPECT_EQ(y.covariance_laplace, x.covariance_laplace);
+    EXPECT_EQ(y.covariance_point_noise, x.covariance_point_noise);
+    EXPECT_EQ(y.covariance_jackknife, x.covariance_jackknife);
+    EXPECT_EQ(y.covariance_association, x.covariance_association);
+    EXPECT_EQ(y.covariance_consider, x.covariance_consider);
+    EXPECT_EQ(y.limited_by, x.limited_by);
     EXPECT_EQ(y.observability.weakest_direction, x.observability.weakest_direction);
     EXPECT_EQ(y.observability.weakest_stddev, x.observability.weakest_stddev);
     EXPECT_EQ(y.observability.weakest_is_rotation, x.observability.weakest_is_rotation);

@@ -50,6 +50,11 @@ inline CalibrationResult syntheticResult(unsigned seed = 7) {
       l.T_base_lidar_initial = boxplus(l.T_base_lidar, Vec6(0.02, -0.01, 0.03, 0.05, -0.02, 0.01));
       l.covariance = randomSpd(rng, 1e-3);
       l.covariance_laplace = randomSpd(rng, 1.2e-3);
+      l.covariance_point_noise = randomSpd(rng, 0.9e-3);
+      l.covariance_jackknife = randomSpd(rng, 0.5e-3);
+      l.covariance_association = randomSpd(rng, 0.7e-3);
+      l.covariance_consider = randomSpd(rng, 0.3e-3);
+      l.limited_by = k == 1 ? "association" : "sensor intrinsics";
     }
     l.observability.weakest_direction = Vec6(0.1, 0.0, 0.0, 0.2, 0.1, 0.97).normalized();
     l.observability.weakest_stddev = 0.004 + 0.001 * k;
