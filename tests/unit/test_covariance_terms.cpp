@@ -7,6 +7,7 @@
 #include <random>
 
 #include "core/covariance_terms.h"
+#include "pipeline/uncertainty.h"
 
 using namespace rigcal;
 
@@ -123,4 +124,16 @@ TEST(CovarianceTerms, SettingsAreValidated) {
   u = UncertaintySettings();
   u.grid_shifts = {1.0};
   EXPECT_FALSE(u.isValid());
+}
+
+TEST(CovarianceTerms, DominantTermComparesInUnitsOfTheLimits) {
+  const double rot_lim = 0.1 * M_PI / 180.0, trans_lim = 0.01;
+  const Mat6 small = Mat6::Identity() * 1e-12;
+  Mat6 rot = small, trans = small;
+  rot(2, 2) = std::pow(0.5 * rot_lim, 2);    // half the rotation limit
+  trans(4, 4) = std::pow(0.6 * trans_lim, 2);  // 0.6 of the translation limit: larger in limit units
+  EXPECT_EQ(dominantTerm(rot, trans, small, small, rot_lim, trans_lim), "association");
+  EXPECT_EQ(dominantTerm(small, rot, trans, small, rot_lim, trans_lim), "scan-to-scan variation");
+  EXPECT_EQ(dominantTerm(trans, small, rot, small, rot_lim, trans_lim), "point noise");
+  EXPECT_EQ(dominantTerm(small, small, rot, trans, rot_lim, trans_lim), "sensor intrinsics");
 }
