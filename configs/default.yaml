@@ -77,7 +77,7 @@ uncertainty:
   consider_range_scale: 0.0003
   consider_elevation_deg: 0.01
   consider_azimuth_deg: 0.01
-  # LM iterations of every warm-started re-solve (default 8).
+  # LM iterations of the warm-started reference re-solve the terms start from (default 8).
   resolve_iterations: 8
   # A lidar is `ok` only when every 1-sigma of its reported covariance is within these limits
   # (deg, default 0.1; m, default 0.01).

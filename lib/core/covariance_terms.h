@@ -34,7 +34,7 @@ struct UncertaintySettings {
   double consider_range_scale = 3e-4;      ///< range scale [-]
   double consider_elevation_deg = 0.01;    ///< elevation offset of every beam (a cone about the lidar's z) [deg]
   double consider_azimuth_deg = 0.01;      ///< azimuth offset of every beam (a turn about the lidar's z) [deg]
-  int resolve_iterations = 8;      ///< LM iterations of every warm-started re-solve [-]
+  int resolve_iterations = 8;      ///< LM iterations of the warm-started reference re-solve [-]
 
   /// False (with the reason in *why when given) if a field is out of range.
   bool isValid(std::string* why = nullptr) const;

@@ -9,6 +9,8 @@
 namespace rigcal {
 
 namespace {
+constexpr int kVariantSteps = 2;  // Gauss-Newton steps of an association variant
+
 RigProblemSettings problemSettings(const StageSettings& stage) {
   RigProblemSettings ps;
   ps.robust = stage.robust;
@@ -97,17 +99,20 @@ UncertaintyTerms measureUncertainty(const UncertaintySettings& u, const Features
     out.jackknife = jackknifeCovariance(d);
   }
 
-  // Association spread: the grid shifted, and the neighbouring root sizes.
+  // Association spread: the grid shifted, and the neighbouring root sizes. Each variant is solved
+  // by Gauss-Newton steps from the reference (a different association of the same points moves
+  // the optimum by little, so two steps converge where LM's damped start would take several).
   if (associate) {
+    auto solveVariant = [&](const Features& variant) {
+      RigProblem p(variant, M, K, problemSettings(stage));
+      RigState s = ref;
+      for (int it = 0; it < kVariantSteps; ++it) s = p.plus(s, newtonStep(p, s));
+      out.linearisations += kVariantSteps;
+      return s;
+    };
     std::vector<Eigen::VectorXd> d;
-    for (double s : u.grid_shifts) {
-      d.push_back(delta(resolve(associate(ref, root_size_m, Vec3::Constant(s * root_size_m)), ref, M, K, stage)));
-      ++out.solves;
-    }
-    for (double f : u.root_size_factors) {
-      d.push_back(delta(resolve(associate(ref, f * root_size_m, Vec3::Zero()), ref, M, K, stage)));
-      ++out.solves;
-    }
+    for (double sh : u.grid_shifts) d.push_back(delta(solveVariant(associate(ref, root_size_m, Vec3::Constant(sh * root_size_m)))));
+    for (double f : u.root_size_factors) d.push_back(delta(solveVariant(associate(ref, f * root_size_m, Vec3::Zero()))));
     out.association = spreadCovariance(d);
   }
 

@@ -23,14 +23,15 @@ struct UncertaintyTerms {
   /// Each in the layout of ExtrinsicCovariance (free extrinsics, lidar order); empty when off.
   Eigen::MatrixXd jackknife, association, consider;
   int solves = 0;          ///< warm-started re-solutions run
-  int linearisations = 0;  ///< consider responses (one Gauss-Newton step each)
+  int linearisations = 0;  ///< Newton steps (jackknife blocks, association variants, consider responses)
   double seconds = 0.0;    ///< wall time of the step [s]
 };
 
-/// Runs the re-solutions from `state` (the solution) on `features` (its final association):
-/// a reference re-solve, one per jackknife block, one per association variant (each grid shift at
-/// root_size_m, then each root size factor); per lidar and consider parameter one Gauss-Newton step. `stage` is the
-/// joint stage's settings (its LM iterations are capped at settings.resolve_iterations). index[k]:
+/// Runs the re-solutions from `state` (the solution) on `features` (its final association): a
+/// reference re-solve (warm-started LM), then from it one damped Newton step per jackknife block,
+/// two per association variant (each grid shift at root_size_m, then each root size factor) and
+/// one per lidar and consider parameter. `stage` is the
+/// joint stage's settings (the reference's LM iterations are capped at settings.resolve_iterations). index[k]:
 /// lidar k's first row in the layout (-1 fixed), n its size.
 UncertaintyTerms measureUncertainty(const UncertaintySettings& settings, const Features& features,
                                     const RigState& state, int num_keyframes, int num_lidars,
