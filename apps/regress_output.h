@@ -72,6 +72,9 @@ inline nlohmann::json regressJson(const RegressReport& report, const std::string
       l["translation_delta_m"] = vector(r.translation_delta_m);
       l["d"] = vector(r.d);
       l["mahalanobis"] = number(r.mahalanobis);
+      nlohmann::json terms;
+      for (int t = 0; t < 4; ++t) terms[kCovarianceTermNames[t]] = number(r.term_mahalanobis[t]);
+      l["term_mahalanobis"] = terms;
       l["z"] = vector(r.z);
       l["exceeds"] = {{"rotation", r.exceeds_rotation},
                       {"translation", r.exceeds_translation},

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "rigcal/core/covariance.h"
 #include "rigcal/io/config.h"
 #include "rigcal/io/load_capture.h"
 #include "rigcal/core/error.h"
@@ -150,6 +151,18 @@ void expectSame(const CovarianceSettings& c, const CovarianceSettings& d) {
   EXPECT_EQ(c.relative_eigen_floor, d.relative_eigen_floor);
 }
 
+void expectSame(const UncertaintySettings& c, const UncertaintySettings& d) {
+  EXPECT_EQ(c.enabled, d.enabled);
+  EXPECT_EQ(c.jackknife_blocks, d.jackknife_blocks);
+  EXPECT_EQ(c.grid_shifts, d.grid_shifts);
+  EXPECT_EQ(c.root_size_factors, d.root_size_factors);
+  EXPECT_EQ(c.consider_range_offset_m, d.consider_range_offset_m);
+  EXPECT_EQ(c.consider_range_scale, d.consider_range_scale);
+  EXPECT_EQ(c.consider_elevation_deg, d.consider_elevation_deg);
+  EXPECT_EQ(c.consider_azimuth_deg, d.consider_azimuth_deg);
+  EXPECT_EQ(c.resolve_iterations, d.resolve_iterations);
+}
+
 }  // namespace
 
 TEST(Config, DefaultYamlDocumentsTheStructDefaults) {
@@ -184,6 +197,7 @@ TEST(Config, DefaultYamlDocumentsTheStructDefaults) {
   expectSame(c.initial_guess, InitialGuessSettings{});
   expectSame(c.trajectory, RigOdometrySettings{});
   expectSame(c.covariance, CovarianceSettings{});
+  expectSame(c.uncertainty, UncertaintySettings{});
   // Every section is written out in the file (a key missing from it would pass the comparison by
   // keeping the default): the dump of the file equals the dump of the defaults apart from the
   // example lidars, and the file names each key the dump names.
@@ -193,6 +207,7 @@ TEST(Config, DefaultYamlDocumentsTheStructDefaults) {
   defaults.initial_guess = InitialGuessSettings{};
   defaults.trajectory = RigOdometrySettings{};
   defaults.covariance = CovarianceSettings{};
+  defaults.uncertainty = UncertaintySettings{};
   EXPECT_EQ(dumpConfig(c), dumpConfig(defaults));
   std::ifstream in(std::string(RIGCAL_SOURCE_DIR) + "/configs/default.yaml");
   std::stringstream file;
@@ -285,6 +300,8 @@ TEST(Config, CalibrateSectionsReachCalibrateSettings) {
                                    "  odometry: {candidates_refined: 2}\n"
                                    "covariance: {max_stddev_rotation_deg: 0.2, max_stddev_translation_m: 0.02, "
                                    "relative_eigen_floor: 1e-6}\n"
+                                   "uncertainty: {jackknife_blocks: 4, grid_shifts: [0.25, 0.5], "
+                                   "consider_range_offset_m: 0.002}\n"
                                    "threads: 3\n",
                                "c.yaml", "/");
   const CalibrateSettings s = io::calibrateSettings(c);
@@ -319,6 +336,10 @@ TEST(Config, CalibrateSectionsReachCalibrateSettings) {
   EXPECT_EQ(s.covariance.max_stddev_rotation_deg, 0.2);
   EXPECT_EQ(s.covariance.max_stddev_translation_m, 0.02);
   EXPECT_EQ(s.covariance.relative_eigen_floor, 1e-6);
+  EXPECT_EQ(s.uncertainty.jackknife_blocks, 4);
+  EXPECT_EQ(s.uncertainty.grid_shifts, (std::vector<double>{0.25, 0.5}));
+  EXPECT_EQ(s.uncertainty.consider_range_offset_m, 0.002);
+  EXPECT_EQ(s.uncertainty.root_size_factors, UncertaintySettings{}.root_size_factors);  // absent: default
   EXPECT_EQ(s.num_threads, 3);
   std::string why;
   EXPECT_TRUE(s.isValid(&why)) << why;
@@ -395,6 +416,10 @@ TEST(Config, ErrorsNameFileLineAndKey) {
   } cases[] = {
       {"data: d\nbase_lidar: top\nlidars:\n  top: {}\n  left:\n    initial_extrinsc: auto\n",
        "config.yaml:6: lidars.left.initial_extrinsc: unknown key (did you mean 'initial_extrinsic'?)"},
+      {"data: d\nbase_lidar: top\nlidars:\n  top: {}\nuncertainty: {jackknife_blocks: 1}\n",
+       "config.yaml:5: uncertainty: jackknife_blocks must be 0 (off) or >= 2"},
+      {"data: d\nbase_lidar: top\nlidars:\n  top: {}\nuncertainty: {grid_shift: [0.5]}\n",
+       "uncertainty.grid_shift: unknown key (did you mean 'grid_shifts'?)"},
       {"data: d\nbase_lidar: top\nlidars:\n  top: {}\nkeyframe: {angle_deg: 5}\n",
        "config.yaml:5: keyframe: unknown key (did you mean 'keyframes'?)"},
       {"data: d\nbase_lidar: top\nlidars:\n  top:\n    noise: {range_sigma_m: abc}\n",

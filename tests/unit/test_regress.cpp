@@ -180,6 +180,38 @@ TEST(Regress, MahalanobisUsesTheSumOfBothFullCovariances) {
   }
 }
 
+// The sensors' intrinsic errors (the consider term) are common to two captures of the same rig and
+// cancel in d: the sigma test leaves them out; each term's own distance is reported beside it.
+TEST(Regress, ConsiderTermsCancelBetweenCapturesAndEachTermHasItsDistance) {
+  LidarResult b, c;
+  b.name = c.name = "x";
+  const Mat6 point = diagonalCovariance(0.01 * kDeg, 0.001), jack = diagonalCovariance(0.02 * kDeg, 0.002);
+  const Mat6 consider = diagonalCovariance(1.0 * kDeg, 0.1);
+  for (LidarResult* l : {&b, &c}) {
+    l->covariance_point_noise = point;
+    l->covariance_jackknife = jack;
+    l->covariance_consider = consider;
+    l->covariance = point + jack + consider;  // any S that contains C
+  }
+  Vec6 d;
+  d << 0.03 * kDeg, 0.0, 0.0, 0.0, 0.004, 0.0;
+  b.T_base_lidar = makeSE3(rotationFromRpy(Vec3(0.1, -0.2, 0.3)), Vec3(0.5, -0.4, 0.2));
+  c.T_base_lidar = boxplus(b.T_base_lidar, d);
+  const LidarRegression r = compareLidar(b, c, RegressSettings{});
+  const Mat6 S = 2.0 * (point + jack);
+  EXPECT_NEAR(r.mahalanobis, std::sqrt(d.dot(S.ldlt().solve(d))), 1e-9 * r.mahalanobis);
+  EXPECT_GT(r.mahalanobis, 1.0);  // with C in S it would be ~0.03
+  const Mat6 per_term[4] = {2.0 * point, 2.0 * jack, Mat6::Zero(), 2.0 * consider};
+  for (int t = 0; t < 4; ++t) {
+    if (t == 2) {
+      EXPECT_TRUE(std::isnan(r.term_mahalanobis[t])) << kCovarianceTermNames[t];
+      continue;
+    }
+    EXPECT_NEAR(r.term_mahalanobis[t], std::sqrt(d.dot(per_term[t].ldlt().solve(d))), 1e-9 * r.term_mahalanobis[t])
+        << kCovarianceTermNames[t];
+  }
+}
+
 TEST(Regress, LidarsInOneResultOnlyCountAsMoved) {
   const CalibrationResult a = rig();
   CalibrationResult b = a;

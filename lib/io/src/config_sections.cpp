@@ -1,6 +1,6 @@
 // The calibrate sections of the config (docs/config.md): solver (ScheduleSettings), association
 // (VoxelSettings), initial_guess (InitialGuessSettings), trajectory (RigOdometrySettings) and
-// covariance (CovarianceSettings), read into Config and written back by dumpConfig. Keys are the
+// covariance (CovarianceSettings) and uncertainty (UncertaintySettings), read into Config and written back by dumpConfig. Keys are the
 // struct fields; absent keys keep the struct's in-class default.
 #include <cmath>
 #include <cstddef>
@@ -180,6 +180,21 @@ void bindCovariance(MapReader& r, CovarianceSettings& s) {
   r.number("relative_eigen_floor", s.relative_eigen_floor, 0.0, 1.0);
 }
 
+void bindUncertainty(MapReader& r, UncertaintySettings& s) {
+  r.known({"enabled", "jackknife_blocks", "grid_shifts", "root_size_factors", "consider_range_offset_m",
+           "consider_range_scale", "consider_elevation_deg", "consider_azimuth_deg", "resolve_iterations"});
+  r.boolean("enabled", s.enabled);
+  integerField(r, "jackknife_blocks", s.jackknife_blocks, 0, 1000);
+  const auto number = [&](const YAML::Node& n, const std::string& path) { return r.asNumber(n, path); };
+  list(r, "grid_shifts", s.grid_shifts, number);
+  list(r, "root_size_factors", s.root_size_factors, number);
+  r.number("consider_range_offset_m", s.consider_range_offset_m, 0.0, 10.0);
+  r.number("consider_range_scale", s.consider_range_scale, 0.0, 1.0);
+  r.number("consider_elevation_deg", s.consider_elevation_deg, 0.0, 10.0);
+  r.number("consider_azimuth_deg", s.consider_azimuth_deg, 0.0, 10.0);
+  integerField(r, "resolve_iterations", s.resolve_iterations, 1, 1000);
+}
+
 // dumpConfig of the calibrate sections: block maps, `indent` spaces deep.
 std::string pad(int indent) { return std::string(static_cast<std::size_t>(indent), ' '); }
 std::string numList(const std::vector<double>& v) {
@@ -224,6 +239,7 @@ void bindCalibrateSections(MapReader& r, Config& c) {
   section(r, "initial_guess", c.initial_guess, bindInitialGuess);
   section(r, "trajectory", c.trajectory, bindTrajectory);
   section(r, "covariance", c.covariance, bindCovariance);
+  section(r, "uncertainty", c.uncertainty, bindUncertainty);
 }
 
 void dumpCalibrateSections(std::ostringstream& o, const Config& c) {
@@ -293,6 +309,15 @@ void dumpCalibrateSections(std::ostringstream& o, const Config& c) {
   o << "covariance:\n  max_stddev_rotation_deg: " << num(c.covariance.max_stddev_rotation_deg)
     << "\n  max_stddev_translation_m: " << num(c.covariance.max_stddev_translation_m)
     << "\n  relative_eigen_floor: " << num(c.covariance.relative_eigen_floor) << "\n";
+
+  const UncertaintySettings& u = c.uncertainty;
+  o << "uncertainty:\n  enabled: " << (u.enabled ? "true" : "false") << "\n  jackknife_blocks: " << u.jackknife_blocks
+    << "\n  grid_shifts: " << numList(u.grid_shifts) << "\n  root_size_factors: " << numList(u.root_size_factors)
+    << "\n  consider_range_offset_m: " << num(u.consider_range_offset_m)
+    << "\n  consider_range_scale: " << num(u.consider_range_scale)
+    << "\n  consider_elevation_deg: " << num(u.consider_elevation_deg)
+    << "\n  consider_azimuth_deg: " << num(u.consider_azimuth_deg)
+    << "\n  resolve_iterations: " << u.resolve_iterations << "\n";
 }
 
 }  // namespace rigcal::config_detail

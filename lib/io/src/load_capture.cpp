@@ -156,6 +156,7 @@ CalibrateSettings calibrateSettings(const Config& config) {
   s.initial_guess = config.initial_guess;
   s.trajectory = config.trajectory;
   s.covariance = config.covariance;
+  s.uncertainty = config.uncertainty;
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   s.num_threads = config.threads > 0 ? config.threads : hw;
   return s;

@@ -14,9 +14,10 @@ namespace rigcal::io::report {
 
 /// What the +- of the report mean (docs/algorithms.md "Reported covariance").
 inline constexpr const char* kSigmaNote =
-    "1-sigma from the reported covariance: it covers the point-noise model (Laplace form and BALM2 "
-    "eq. 52 sandwich) and the spread of the features' own gradients (empirical sandwich), with every "
-    "base pose marginalised";
+    "1-sigma from the reported covariance, every base pose marginalised: the covering of the point-noise "
+    "forms (Laplace, BALM2 eq. 52 sandwich, empirical sandwich) and of the terms measured on the capture "
+    "(keyframe jackknife, association spread), plus the consider term of the sensors' common intrinsic "
+    "errors; each lidar's section names the term that limits it";
 
 /// The numbers of one extrinsic as the report shows them.
 struct TransformView {

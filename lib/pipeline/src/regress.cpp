@@ -68,9 +68,15 @@ LidarRegression compareLidar(const LidarResult& baseline, const LidarResult& can
   r.translation_m = r.translation_delta_m.norm();
 
   // Both covariances are of the left [+] tangent at their own estimate in the base frame; for the
-  // small d compared here the tangents coincide to first order and the runs are independent.
-  const Mat6 S = baseline.covariance + candidate.covariance;
+  // small d compared here the tangents coincide to first order. The runs are independent but for
+  // the sensors' intrinsic errors, common to both and cancelling in d: the consider terms are left out.
+  const Mat6 S = baseline.covariance - baseline.covariance_consider + candidate.covariance - candidate.covariance_consider;
   r.mahalanobis = mahalanobis(r.d, S);
+  const Mat6 terms[4][2] = {{baseline.covariance_point_noise, candidate.covariance_point_noise},
+                            {baseline.covariance_jackknife, candidate.covariance_jackknife},
+                            {baseline.covariance_association, candidate.covariance_association},
+                            {baseline.covariance_consider, candidate.covariance_consider}};
+  for (int t = 0; t < 4; ++t) r.term_mahalanobis[t] = mahalanobis(r.d, terms[t][0] + terms[t][1]);
   r.has_covariance = !std::isnan(r.mahalanobis);
   for (int i = 0; i < 6; ++i) r.z(i) = S(i, i) > 0.0 ? r.d(i) / std::sqrt(S(i, i)) : kNaN;
 

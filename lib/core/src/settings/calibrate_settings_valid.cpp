@@ -4,6 +4,7 @@
 
 #include "rigcal/core/calibrate_settings.h"
 #include "rigcal/core/covariance.h"
+#include "rigcal/core/covariance_terms.h"
 #include "rigcal/core/noise_estimate.h"
 #include "rigcal/core/rig.h"
 #include "rigcal/core/stages.h"
@@ -62,6 +63,27 @@ bool CovarianceSettings::isValid(std::string* why) const {
       .ok();
 }
 
+bool UncertaintySettings::isValid(std::string* why) const {
+  const int bad_shift = firstBad(grid_shifts, [](double v) { return v > 0.0 && v < 1.0; });
+  const int bad_factor = firstBad(root_size_factors, positiveFinite);
+  return SettingsCheck(why)
+      .require(jackknife_blocks == 0 || jackknife_blocks >= 2, "jackknife_blocks", "0 (off) or >= 2", jackknife_blocks)
+      .require(bad_shift < 0, "grid_shifts", "fractions in (0, 1)",
+               bad_shift < 0 ? 0.0 : grid_shifts[static_cast<std::size_t>(bad_shift)])
+      .require(bad_factor < 0, "root_size_factors", "> 0",
+               bad_factor < 0 ? 0.0 : root_size_factors[static_cast<std::size_t>(bad_factor)])
+      .require(consider_range_offset_m >= 0.0 && std::isfinite(consider_range_offset_m), "consider_range_offset_m",
+               ">= 0", consider_range_offset_m)
+      .require(consider_range_scale >= 0.0 && std::isfinite(consider_range_scale), "consider_range_scale", ">= 0",
+               consider_range_scale)
+      .require(consider_elevation_deg >= 0.0 && std::isfinite(consider_elevation_deg), "consider_elevation_deg",
+               ">= 0", consider_elevation_deg)
+      .require(consider_azimuth_deg >= 0.0 && std::isfinite(consider_azimuth_deg), "consider_azimuth_deg", ">= 0",
+               consider_azimuth_deg)
+      .require(resolve_iterations >= 1, "resolve_iterations", ">= 1", resolve_iterations)
+      .ok();
+}
+
 bool NoiseLevelSettings::isValid(std::string* why) const {
   const int bad_given = firstBad(given_sigma_m, [](double v) { return std::isfinite(v); });
   return SettingsCheck(why)
@@ -79,6 +101,7 @@ bool CalibrateSettings::isValid(std::string* why) const {
       .nested(schedule, "schedule")
       .nested(association, "association")
       .nested(covariance, "covariance")
+      .nested(uncertainty, "uncertainty")
       .nested(initial_guess, "initial_guess")
       .require(num_threads >= 1, "num_threads", ">= 1", num_threads)
       .ok();

@@ -9,6 +9,7 @@
 
 #include "rigcal/core/connectivity.h"
 #include "rigcal/core/covariance.h"
+#include "rigcal/core/covariance_terms.h"
 #include "rigcal/core/settings/initial_guess_settings.h"
 #include "rigcal/core/settings/keyframe_settings.h"
 #include "rigcal/core/settings/map_quality_settings.h"
@@ -28,6 +29,7 @@ struct CalibrateSettings {
   ScheduleSettings schedule;           ///< rounds x stages, LM settings
   VoxelSettings association;           ///< voxel association (noise models filled per lidar)
   CovarianceSettings covariance;       ///< observability limits
+  UncertaintySettings uncertainty;     ///< the covariance terms measured on the capture
   /// Final trajectory check: a keyframe pose whose marginal 1-sigma at the solution exceeds these
   /// limits makes the result `degenerate` (pipeline/trajectory_check.h).
   ConnectivitySettings trajectory_check;

@@ -70,6 +70,7 @@ struct Config {
   InitialGuessSettings initial_guess;  ///< section `initial_guess`: automatic initial extrinsics
   RigOdometrySettings trajectory;   ///< section `trajectory`: initial base trajectory without poses.txt
   CovarianceSettings covariance;    ///< section `covariance`: limits of a trustworthy extrinsic
+  UncertaintySettings uncertainty;  ///< section `uncertainty`: the covariance terms measured on the capture
   int threads = 0;           ///< worker threads; 0 = all hardware threads
 
   /// The lidar named `name`, or nullptr.

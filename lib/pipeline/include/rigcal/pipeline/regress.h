@@ -6,9 +6,11 @@
 //   d = boxminus(T_c, T_b), i.e. T_c = T_b [+] d (DESIGN.md [+], BALM2 eq. 27), d = [rx ry rz tx ty tz];
 //   rotation angle  = |Log(R_c R_b^T)|                        [deg]
 //   translation     = |t_c - t_b| (the lidar origin's shift in the base frame)  [m]
-//   S               = S_b + S_c (both covariances are of the same left [+] tangent in the base frame;
-//                     the two calibrations are independent, so the covariance of d is their sum to
-//                     first order)
+//   S               = (S_b - C_b) + (S_c - C_c), S the reported covariance and C its consider term
+//                     (both of the same left [+] tangent in the base frame; the two calibrations are
+//                     independent apart from the sensors' common intrinsic errors, which the consider
+//                     term C models and which move both results alike, so they cancel in d; a result
+//                     without the terms has C = 0)
 //   mahalanobis     = sqrt(d^T S^+ d)  (S^+ the pseudo-inverse over the eigenvalues of S above
 //                     1e-12 of the largest; NaN when S is zero, i.e. no covariance in either file)
 //   z_i             = d_i / sqrt(S_ii)  per axis (NaN where S_ii is zero); |z_i| <= mahalanobis.
@@ -16,6 +18,7 @@
 // mahalanobis > sigma_k. A lidar in only one of the two results counts as moved (the rig changed).
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -55,7 +58,10 @@ struct LidarRegression {
   double rotation_deg = 0.0;            ///< |Log(R_c R_b^T)| [deg]
   double translation_m = 0.0;           ///< |t_c - t_b| [m]
   Vec3 translation_delta_m = Vec3::Zero();  ///< t_c - t_b [m]
-  double mahalanobis = 0.0;             ///< sqrt(d^T (S_b + S_c)^+ d) [sigmas]; NaN: no covariance
+  double mahalanobis = 0.0;             ///< sqrt(d^T S^+ d), S as above [sigmas]; NaN: no covariance
+  /// sqrt(d^T T^+ d) under each covariance term T_b + T_c alone, in the order of kCovarianceTermNames
+  /// (point noise, jackknife, association, consider) [sigmas]; NaN where both results lack the term.
+  std::array<double, 4> term_mahalanobis{};
   Vec6 z = Vec6::Zero();                ///< d_i / sqrt(S_ii) [sigmas]; NaN where S_ii = 0
   bool has_covariance = false;          ///< S_b + S_c is not zero
   bool exceeds_rotation = false;        ///< rotation_deg > rot_tol_deg
@@ -79,6 +85,10 @@ struct RegressReport {
 
   bool anyMoved() const { return moved_count > 0; }
 };
+
+/// The covariance terms of a LidarResult (docs/algorithms.md "Reported covariance"), as named in
+/// results.yaml's covariance_terms.
+inline constexpr const char* kCovarianceTermNames[4] = {"point_noise", "jackknife", "association", "consider"};
 
 /// The tangent axis names of d, in order.
 inline constexpr const char* kTangentAxisNames[6] = {"rx", "ry", "rz", "tx", "ty", "tz"};
