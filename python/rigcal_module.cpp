@@ -190,6 +190,13 @@ py::dict toDict(const CalibrationResult& r) {
     d["T_base_lidar_initial"] = matrixToNumpy<4, 4>(l.T_base_lidar_initial.matrix());
     d["covariance"] = matrixToNumpy<6, 6>(l.covariance);
     d["covariance_laplace"] = matrixToNumpy<6, 6>(l.covariance_laplace);
+    py::dict terms;
+    terms["point_noise"] = matrixToNumpy<6, 6>(l.covariance_point_noise);
+    terms["jackknife"] = matrixToNumpy<6, 6>(l.covariance_jackknife);
+    terms["association"] = matrixToNumpy<6, 6>(l.covariance_association);
+    terms["consider"] = matrixToNumpy<6, 6>(l.covariance_consider);
+    d["covariance_terms"] = terms;
+    d["limited_by"] = l.limited_by;
     d["observability"] = observabilityDict(l.observability);
     d["residual_rms_m_before"] = l.residual_rms_m_before;
     d["residual_rms_m"] = l.residual_rms_m;

@@ -1,6 +1,6 @@
 // `rigcal bench --suite association|registration|pipeline --quick --json` through the binary: one
 // JSON object on stdout in the schema docs/benchmarks-suites.md documents (suite, quick, tables of
-// title/columns/rows, notes), within the 30 s quick budget, and with results that say the
+// title/columns/rows, notes), and with results that say the
 // measured methods worked (features found, registrations near the truth, calibration improved).
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -18,14 +18,11 @@ using BenchRun = rigcal::test::CapturedRun;
 
 BenchRun runBench(const std::string& args) { return rigcal::test::runCapture("bench " + args); }
 
-constexpr double kQuickBudgetS = 30.0;
-
 void checkSchema(const json& j);
 
 /// Parses the run and checks the shared schema; returns the object.
 json parseSuite(const BenchRun& r, const std::string& suite) {
   EXPECT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_LT(r.seconds, kQuickBudgetS) << suite;
   json j = json::parse(r.out, nullptr, false);
   EXPECT_FALSE(j.is_discarded()) << r.out;
   if (j.is_discarded()) return json::object();

@@ -60,6 +60,11 @@ class ModuleMatchesCli(unittest.TestCase):
             cov = np.array(cli["covariance"])
             np.testing.assert_allclose(py["covariance"], cov, rtol=1e-9, atol=1e-9 * np.abs(cov).max(),
                                        err_msg=name)
+            for term, cli_term in cli.get("covariance_terms", {}).items():
+                c = np.array(cli_term["covariance"])
+                np.testing.assert_allclose(py["covariance_terms"][term], c, rtol=1e-9,
+                                           atol=1e-9 * max(np.abs(c).max(), 1e-300), err_msg=name + " " + term)
+            self.assertEqual(py["limited_by"], cli.get("limited_by", ""))
             self.assertEqual(py["observability"]["ok"], cli["observability"]["ok"])
             self.assertEqual(py["features"], cli["features"])
 
