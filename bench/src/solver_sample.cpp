@@ -5,7 +5,6 @@
 #include <cmath>
 #include <map>
 
-#include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/voxel/association.h"
 #include "rigcal/io/config.h"
 #include "rigcal/io/load_capture.h"
@@ -42,15 +41,10 @@ BenchScene makeSampleScene(const SampleSceneSettings& settings, SampleSceneInfo*
   vs.num_threads = settings.num_threads;
   vs.keep_point_indices = true;
   vs.noise_models.clear();
-  std::vector<double> sigma(K, kDefaultRangeSigmaM);
+  std::vector<double> sigma(K);
   for (int k = 0; k < K; ++k) {
-    const std::optional<LidarNoiseSettings>& given = cap.lidars[k].noise;
-    PointNoiseModel model;
-    if (given) {
-      model = PointNoiseModel{given->range_sigma_m, given->angle_sigma_deg * M_PI / 180.0};
-      sigma[k] = given->range_sigma_m;
-    }
-    vs.noise_models.push_back(model);
+    vs.noise_models.push_back(pointNoiseModel(cap.lidars[k].noise));
+    sigma[k] = vs.noise_models[k].range_sigma_m;
   }
   AssociationInput in;
   std::map<std::pair<int, int>, const Scan*> scan_of;

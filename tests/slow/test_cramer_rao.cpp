@@ -21,6 +21,7 @@
 #include "rigcal/core/rig.h"
 #include "rigcal/core/solver.h"
 #include "rigcal/sim/simulator.h"
+#include "support/covariance_forms.h"
 
 using namespace rigcal;
 
@@ -113,7 +114,7 @@ TEST(CramerRao, MonteCarloRmseWithinBoundOnSampleRig) {
   // The bound: Fisher information at the truth (noise-free points), marginal per extrinsic.
   const Features clean = labelFeatures(rig.sim, 0.0, nullptr);
   RigProblem clean_problem(clean, M, K, problemSettings(K));
-  const Eigen::MatrixXd info = laplaceInformation(clean_problem, rig.truth);
+  const Eigen::MatrixXd info = test::laplaceInformation(clean_problem, rig.truth);
   const Eigen::MatrixXd crb = info.inverse();
   std::vector<double> bound_rot(K, 0.0), bound_trans(K, 0.0);
   for (int k = 1; k < K; ++k) {

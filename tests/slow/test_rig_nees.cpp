@@ -15,6 +15,7 @@
 #include "rigcal/core/rig.h"
 #include "rigcal/core/solver.h"
 #include "support/synthetic_rig.h"
+#include "support/covariance_forms.h"
 
 using namespace rigcal;
 
@@ -64,9 +65,9 @@ NeesTable monteCarlo(int runs, const std::vector<PointNoiseModel>* models, doubl
     problem_est.updateWeights(est);
 
     Eigen::MatrixXd cov[kForms];
-    cov[kLaplace] = covarianceFromInformation(laplaceInformation(problem, est));
-    cov[kLaplaceEstimated] = covarianceFromInformation(laplaceInformation(problem_est, est));
-    cov[kSandwich] = sandwichCovariance(problem, est);
+    cov[kLaplace] = covarianceFromInformation(test::laplaceInformation(problem, est));
+    cov[kLaplaceEstimated] = covarianceFromInformation(test::laplaceInformation(problem_est, est));
+    cov[kSandwich] = test::sandwichCovariance(problem, est);
     // What rigcal calibrate reports: poses marginalised first, covering of the three forms.
     const ExtrinsicCovariance reported = extrinsicCovariance(problem, est);
     for (int k = 1; k < K; ++k) {

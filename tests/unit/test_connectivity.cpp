@@ -12,6 +12,7 @@
 #include "rigcal/core/stages.h"
 #include "rigcal/pipeline/trajectory_check.h"
 #include "support/synthetic_rig.h"
+#include "support/covariance_forms.h"
 
 using namespace rigcal;
 
@@ -62,7 +63,7 @@ TEST(PlaneFisherInformation, EqualsLaplaceInformationAtTheNoiseFreeTruth) {
   RigProblem problem(rig.features, s.keyframes, s.lidars, ps);
   problem.updateWeights(rig.truth);
   const Eigen::MatrixXd F = planeFisherInformation(problem, rig.truth);
-  const Eigen::MatrixXd L = laplaceInformation(problem, rig.truth);
+  const Eigen::MatrixXd L = test::laplaceInformation(problem, rig.truth);
   ASSERT_EQ(F.rows(), L.rows());
   EXPECT_LT((F - L).norm(), 1e-5 * L.norm());
 }

@@ -4,6 +4,7 @@
 #include "rigcal/core/covariance.h"
 #include "rigcal/core/rig.h"
 #include "support/synthetic_rig.h"
+#include "support/covariance_forms.h"
 
 using namespace rigcal;
 
@@ -14,7 +15,7 @@ std::vector<Mat6> extrinsicCovariances(const test::SyntheticRig& rig, int M, int
   RigProblem problem(rig.features, M, K, {});
   RigObjective objective(problem, rig.truth);
   solveLm(objective, {});
-  const Eigen::MatrixXd I = laplaceInformation(problem, objective.state());
+  const Eigen::MatrixXd I = test::laplaceInformation(problem, objective.state());
   std::vector<Mat6> out;
   const Eigen::MatrixXd cov = covarianceFromInformation(I);
   for (int k = 1; k < K; ++k) out.push_back(marginalBlock(cov, problem.extrinsicIndex(k)));

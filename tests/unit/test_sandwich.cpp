@@ -9,6 +9,7 @@
 #include "rigcal/core/solver.h"
 #include "support/numeric_diff.h"
 #include "support/synthetic_rig.h"
+#include "support/covariance_forms.h"
 
 using namespace rigcal;
 
@@ -208,8 +209,8 @@ TEST(SandwichCovariance, AgreesWithLaplaceForIsotropicNoiseAtTheSolution) {
   ASSERT_TRUE(solveLm(objective, lm).converged());
   const RigState& est = objective.state();
   problem.updateWeights(est);
-  const Eigen::MatrixXd laplace = covarianceFromInformation(laplaceInformation(problem, est));
-  const Eigen::MatrixXd sandwich = sandwichCovariance(problem, est);
+  const Eigen::MatrixXd laplace = covarianceFromInformation(test::laplaceInformation(problem, est));
+  const Eigen::MatrixXd sandwich = test::sandwichCovariance(problem, est);
   for (int k = 1; k < spec.lidars; ++k) {
     const Mat6 a = marginalBlock(sandwich, problem.extrinsicIndex(k));
     const Mat6 b = marginalBlock(laplace, problem.extrinsicIndex(k));

@@ -9,45 +9,21 @@
 
 #include "rigcal/core/cost.h"
 #include "rigcal/core/covariance_sandwich.h"
+#include "covariance_scaling.h"
 
 namespace rigcal {
-
-Eigen::MatrixXd laplaceInformation(const RigProblem& problem, const RigState& state) {
-  // Re-weight each feature by 1 / (2 sigma_i^2): the linearisation with per-feature scaling.
-  double cost;
-  Eigen::VectorXd J;
-  Eigen::MatrixXd H;
-  problem.linearize(state, &cost, &J, &H, /*information_scaling=*/true);
-  return H;
-}
-
-namespace {
-
-Vec6 blockLimits(const CovarianceSettings& s) {
-  Vec6 lim;
-  const double r = s.max_stddev_rotation_deg * M_PI / 180.0;
-  lim << r, r, r, s.max_stddev_translation_m, s.max_stddev_translation_m, s.max_stddev_translation_m;
-  return lim;
-}
-
-}  // namespace
 
 Eigen::MatrixXd covarianceFromInformation(const Eigen::MatrixXd& information,
                                           const CovarianceSettings& settings) {
   const Eigen::Index n = information.rows();
   if (n == 0) return information;
-  const Vec6 lim = blockLimits(settings);
-  Eigen::VectorXd d(n);
-  for (Eigen::Index b = 0; b + 6 <= n; b += 6) d.segment<6>(b) = lim;
-  const Eigen::MatrixXd S = d.asDiagonal() * (0.5 * (information + information.transpose())) * d.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
-  const double top = std::max(es.eigenvalues().maxCoeff(), 1e-300);
+  const Eigen::VectorXd d = detail::limitScale(settings, n);
+  const detail::ScaledEigenBasis basis(
+      d.asDiagonal() * (0.5 * (information + information.transpose())) * d.asDiagonal(), settings);
+  const auto& es = basis.es;
   Eigen::VectorXd var(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double l = es.eigenvalues()(i);
-    var(i) = l > settings.relative_eigen_floor * top ? std::min(1.0 / l, kUnobservableVariance)
-                                                     : kUnobservableVariance;
-  }
+  for (Eigen::Index i = 0; i < n; ++i)
+    var(i) = basis.observed(i) ? std::min(1.0 / es.eigenvalues()(i), kUnobservableVariance) : kUnobservableVariance;
   const Eigen::MatrixXd cov_scaled = es.eigenvectors() * var.asDiagonal() * es.eigenvectors().transpose();
   return d.asDiagonal() * cov_scaled * d.asDiagonal();
 }
@@ -95,18 +71,15 @@ Eigen::MatrixXd marginalSandwich(const Eigen::MatrixXd& hessian, const Eigen::Ma
                                  Eigen::Index first, const CovarianceSettings& settings) {
   const PoseElimination pe = eliminatePoses(hessian, first);
   const Eigen::Index m = pe.S.rows();
-  const Vec6 lim = blockLimits(settings);
-  Eigen::VectorXd d(m);
-  for (Eigen::Index b = 0; b + 6 <= m; b += 6) d.segment<6>(b) = lim;
+  const Eigen::VectorXd d = detail::limitScale(settings, m);
   const Eigen::MatrixXd S = d.asDiagonal() * pe.S * d.asDiagonal();
   const Eigen::MatrixXd meat = d.asDiagonal() * (pe.P * meat_all * pe.P.transpose()) * d.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (S + S.transpose()));
-  const double top = std::max(es.eigenvalues().maxCoeff(), 1e-300);
+  const detail::ScaledEigenBasis basis(0.5 * (S + S.transpose()), settings);
+  const auto& es = basis.es;
   Eigen::VectorXd inv(m), unobservable(m);
   for (Eigen::Index i = 0; i < m; ++i) {
-    const double l = es.eigenvalues()(i);
-    const bool seen = l > settings.relative_eigen_floor * top;  // relative only: any scaling of H
-    inv(i) = seen ? 1.0 / l : 0.0;
+    const bool seen = basis.observed(i);  // relative only: any scaling of H
+    inv(i) = seen ? 1.0 / es.eigenvalues()(i) : 0.0;
     unobservable(i) = seen ? 0.0 : kUnobservableVariance;
   }
   const Eigen::MatrixXd& V = es.eigenvectors();

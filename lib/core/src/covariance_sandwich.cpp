@@ -7,6 +7,7 @@
 
 #include "rigcal/core/cost.h"
 #include "rigcal/core/parallel.h"
+#include "covariance_scaling.h"
 
 namespace rigcal {
 
@@ -188,13 +189,6 @@ Mat9 observationNoise(const RigProblem& problem, const ClusterObservation& c) {
   return isotropicClusterNoise(c.cluster, problem.settings().noise_sigma_m[c.lidar]).covariance;
 }
 
-Vec6 blockLimits(const CovarianceSettings& s) {
-  Vec6 lim;
-  const double r = s.max_stddev_rotation_deg * M_PI / 180.0;
-  lim << r, r, r, s.max_stddev_translation_m, s.max_stddev_translation_m, s.max_stddev_translation_m;
-  return lim;
-}
-
 struct Partial {
   Eigen::MatrixXd B;
 };
@@ -299,16 +293,12 @@ Eigen::MatrixXd sandwichFromHessian(const Eigen::MatrixXd& H, const Eigen::Matri
   // In the limit-scaled parameterisation x = d x_s: H_s = d H d, B_s = d B d, Sigma = d Sigma_s d.
   const Eigen::Index n = H.rows();
   if (n == 0) return H;
-  const Vec6 lim = blockLimits(settings);
-  Eigen::VectorXd d(n);
-  for (Eigen::Index b = 0; b + 6 <= n; b += 6) d.segment<6>(b) = lim;
-  const Eigen::MatrixXd Hs = d.asDiagonal() * (0.5 * (H + H.transpose())) * d.asDiagonal();
+  const Eigen::VectorXd d = detail::limitScale(settings, n);
   const Eigen::MatrixXd Bs = d.asDiagonal() * B * d.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hs);
-  const double top = std::max(es.eigenvalues().maxCoeff(), 1e-300);
+  const detail::ScaledEigenBasis basis(d.asDiagonal() * (0.5 * (H + H.transpose())) * d.asDiagonal(), settings);
+  const auto& es = basis.es;
   std::vector<Eigen::Index> obs, unobs;
-  for (Eigen::Index i = 0; i < n; ++i)
-    (es.eigenvalues()(i) > settings.relative_eigen_floor * top ? obs : unobs).push_back(i);
+  for (Eigen::Index i = 0; i < n; ++i) (basis.observed(i) ? obs : unobs).push_back(i);
   const Eigen::Index no = static_cast<Eigen::Index>(obs.size());
   Eigen::MatrixXd Vo(n, no);
   Eigen::VectorXd inv(no);
@@ -328,15 +318,6 @@ Eigen::MatrixXd sandwichFromHessian(const Eigen::MatrixXd& H, const Eigen::Matri
     Ss.noalias() += kUnobservableVariance * e * e.transpose();
   }
   return d.asDiagonal() * Ss * d.asDiagonal();
-}
-
-Eigen::MatrixXd sandwichCovariance(const RigProblem& problem, const RigState& state,
-                                   const CovarianceSettings& settings) {
-  double cost;
-  Eigen::VectorXd J;
-  Eigen::MatrixXd H;
-  problem.linearize(state, &cost, &J, &H, /*information_scaling=*/false);  // weighted, as solved
-  return sandwichFromHessian(H, sandwichMeat(problem, state), settings);
 }
 
 }  // namespace rigcal

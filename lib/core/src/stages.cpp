@@ -1,7 +1,7 @@
 #include "rigcal/core/stages.h"
 
+#include <algorithm>
 #include <chrono>
-#include <numeric>
 
 #include "rigcal/core/connectivity.h"
 
@@ -17,23 +17,14 @@ const char* toString(Stage s) {
 }
 
 std::vector<char> baseConnectedKeyframes(const Features& features, int M, int gauge) {
-  // Union-find over keyframes linked by a base-lidar feature.
-  std::vector<int> parent(M);
-  std::iota(parent.begin(), parent.end(), 0);
-  const auto find = [&](int a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  };
-  for (const auto& f : features) {
-    int first = -1;
-    for (const auto& o : f.observations) {
-      if (o.lidar != 0) continue;
-      if (first < 0) first = o.keyframe;
-      else parent[find(o.keyframe)] = find(first);
-    }
-  }
+  int K = 1;
+  for (const auto& f : features)
+    for (const auto& o : f.observations) K = std::max(K, o.lidar + 1);
+  std::vector<char> base_only(static_cast<std::size_t>(K), 0);
+  base_only[0] = 1;
+  const std::vector<int> component = keyframeComponents(features, M, gauge, base_only);
   std::vector<char> connected(M, 0);
-  for (int j = 0; j < M; ++j) connected[j] = find(j) == find(gauge);
+  for (int j = 0; j < M; ++j) connected[j] = component[j] == 0;
   return connected;
 }
 

@@ -7,7 +7,6 @@
 #include <thread>
 
 #include "rigcal/core/cost.h"
-#include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/noise_estimate.h"
 #include "rigcal/core/voxel/association.h"
 #include "rigcal/core/error.h"
@@ -100,8 +99,8 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
   // Initial state.
   RigState initial;
   initial.T_W_B = cap.T_W_B;
-  std::vector<double> sigma(K, kDefaultRangeSigmaM);
-  std::vector<bool> noise_given(K, false);
+  std::vector<double> sigma(K);
+  std::vector<bool> noise_given(K);
   VoxelSettings vs = settings.association;
   vs.num_threads = settings.num_threads;
   vs.noise_models.clear();
@@ -111,14 +110,9 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
   result.runtime.push_back({"initial extrinsics", since(t_initial)});
   throwIfCancelled(settings.cancelled, "after the initial extrinsics");
   for (int k = 0; k < K; ++k) {
-    const std::optional<LidarNoiseSettings>& given = cap.lidars[k].noise;
-    PointNoiseModel model;
-    if (given) {
-      model = PointNoiseModel{given->range_sigma_m, given->angle_sigma_deg * M_PI / 180.0};
-      sigma[k] = given->range_sigma_m;
-      noise_given[k] = true;
-    }
-    vs.noise_models.push_back(model);
+    vs.noise_models.push_back(pointNoiseModel(cap.lidars[k].noise));
+    sigma[k] = vs.noise_models[k].range_sigma_m;
+    noise_given[k] = cap.lidars[k].noise.has_value();
   }
 
   // Association callback over every (keyframe, lidar) scan.

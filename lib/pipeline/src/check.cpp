@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <sstream>
 
-#include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/rig.h"
 #include "rigcal/core/stages.h"
 #include "rigcal/core/voxel/association.h"
@@ -70,19 +69,14 @@ CheckReport checkCapture(Capture capture, const CheckSettings& settings, const L
   state.T_W_B = cap.T_W_B;
   state.T_B_L = initialExtrinsics(cap, cs.initial_guess, log, &guesses);
 
-  // One association at the initial state, noise from the config (kDefaultRangeSigmaM where not given).
+  // One association at the initial state, noise from the config (pointNoiseModel).
   VoxelSettings vs = cs.association;
   vs.num_threads = cs.num_threads;
   vs.noise_models.clear();
-  std::vector<double> sigma(K, kDefaultRangeSigmaM);
+  std::vector<double> sigma(K);
   for (int k = 0; k < K; ++k) {
-    const std::optional<LidarNoiseSettings>& given = cap.lidars[k].noise;
-    PointNoiseModel model;
-    if (given) {
-      model = PointNoiseModel{given->range_sigma_m, given->angle_sigma_deg * kDeg};
-      sigma[k] = given->range_sigma_m;
-    }
-    vs.noise_models.push_back(model);
+    vs.noise_models.push_back(pointNoiseModel(cap.lidars[k].noise));
+    sigma[k] = vs.noise_models[k].range_sigma_m;
   }
   AssociationInput in;
   for (int k = 0; k < K; ++k)

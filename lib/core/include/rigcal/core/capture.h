@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "rigcal/core/cluster.h"
 #include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/pose_track.h"
 #include "rigcal/core/scan.h"
@@ -23,6 +24,14 @@ struct LidarNoiseSettings {
   double range_sigma_m = kDefaultRangeSigmaM;     ///< s_r [m]
   double angle_sigma_deg = kDefaultAngleSigmaDeg; ///< s_a [deg]
 };
+
+/// The point-noise model the association weights a lidar's points with: its configured noise, or
+/// PointNoiseModel{} (range kDefaultRangeSigmaM, no angular term) when none is configured (then
+/// the noise level is estimated at the solution).
+inline PointNoiseModel pointNoiseModel(const std::optional<LidarNoiseSettings>& noise) {
+  if (!noise) return PointNoiseModel{};
+  return PointNoiseModel{noise->range_sigma_m, noise->angle_sigma_deg * M_PI / 180.0};
+}
 
 /// One lidar of a capture, as recorded.
 struct LidarRecording {

@@ -32,10 +32,6 @@ struct CovarianceSettings {
 /// Variance of a direction the data does not constrain at all, in units of the squared limit.
 inline constexpr double kUnobservableVariance = 1e6;
 
-/// Joint information of the free blocks for the Laplace form: sum_i w_i H_i / (2 sigma_i^2),
-/// sigma_i the feature's noise sigma (cost = sum of squared distances, so Sigma = 2 sigma^2 H^-1).
-Eigen::MatrixXd laplaceInformation(const RigProblem& problem, const RigState& state);
-
 /// Covariance of all free blocks from their information, in the parameterisation scaled by the
 /// limits (each block's [rot; trans] divided by the rotation / translation limit) so that rotation
 /// and translation are compared fairly: scaled eigenvalues below relative_eigen_floor times the

@@ -21,16 +21,6 @@
 
 namespace rigcal {
 
-/// Sandwich covariance of all free blocks (numParameters x numParameters) at the state, from the
-/// weighted Hessian of RigProblem::linearize and the clusters' noise moments. The robust weights
-/// are the problem's current ones (call updateWeights(state) first, as the solver did). An
-/// observation whose noise moment is all zero gets the isotropic moment of its lidar's
-/// noise_sigma_m (isotropicClusterNoise). Pseudo-inverse of H as covarianceFromInformation:
-/// in the limit-scaled parameterisation, eigen-directions of H below relative_eigen_floor of the
-/// largest are unobservable and get variance kUnobservableVariance (scaled units).
-Eigen::MatrixXd sandwichCovariance(const RigProblem& problem, const RigState& state,
-                                   const CovarianceSettings& settings = {});
-
 /// The middle of the sandwich, B = sum_c L_c Sigma_c L_c^T over every used cluster (eq. 149),
 /// numParameters x numParameters [m^4 per unit tangent^2, the square of the gradient's units].
 /// Cost per feature O(V^2) in its V clusters: L_c = (E_c + Phi) T_c, with E_c the direct
@@ -38,7 +28,11 @@ Eigen::MatrixXd sandwichCovariance(const RigProblem& problem, const RigState& st
 /// merged cluster and T_c the lidar-to-world map of the coordinate (Theorem 1).
 Eigen::MatrixXd sandwichMeat(const RigProblem& problem, const RigState& state);
 
-/// H^-1 B H^-1 with the limit-scaled pseudo-inverse described at sandwichCovariance.
+/// H^-1 B H^-1 (numParameters x numParameters) with the pseudo-inverse of H as
+/// covarianceFromInformation: in the limit-scaled parameterisation, eigen-directions of H below
+/// relative_eigen_floor of the largest are unobservable and get variance kUnobservableVariance
+/// (scaled units). An observation whose noise moment is all zero enters the meat with the
+/// isotropic moment of its lidar's noise_sigma_m (isotropicClusterNoise).
 Eigen::MatrixXd sandwichFromHessian(const Eigen::MatrixXd& hessian, const Eigen::MatrixXd& meat,
                                     const CovarianceSettings& settings = {});
 
