@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "rigcal/core/covariance.h"
+#include "rigcal/pipeline/regress.h"
 #include "rigcal/io/config.h"
 #include "rigcal/io/load_capture.h"
 #include "rigcal/io/results_io.h"
@@ -69,6 +70,7 @@ fs::path findCloud(const fs::path& scene, const std::string& prefix) {
 struct SceneResult {
   std::map<std::string, SE3> initial_guess, final_calibration;
   std::map<std::string, Mat6> covariance;  ///< the reported one
+  std::map<std::string, LidarResult> lidars;  ///< as results.yaml has them
   std::map<std::string, Observability> observability;
   CalibrationStatus status = CalibrationStatus::kNotConverged;
   int exit_code = -1;
@@ -108,6 +110,7 @@ SceneResult runScene(const std::string& scene, const fs::path& work) {
       r.final_calibration[l.name] = l.T_base_lidar;
       r.covariance[l.name] = l.covariance;
       r.observability[l.name] = l.observability;
+      r.lidars[l.name] = l;
     }
   } else {
     std::cout << slurp(out + ".log");
@@ -196,5 +199,23 @@ TEST(OpenCalibStatic, DISABLED_ScenesAgree) {
         EXPECT_LT(rotationDistance(fa, fb) * 180 / M_PI, 0.3) << name << " " << a << " " << b;
         EXPECT_LT(translationDistance(fa, fb), 0.03) << name << " " << a << " " << b;
       }
+  }
+}
+
+// Two captures of the unchanged rig recorded 9 minutes apart (0002, 0003): `rigcal regress`'s
+// comparison (compareLidar) must not find a move by the sigma test, Mahalanobis distance <= 4.1
+// (6 dof, 99 %) for both lidars under the covered covariances without the consider term the two
+// share (docs/reliability.md). 0001 against both is printed (a different scene of the same rig).
+TEST(OpenCalibStatic, ReCaptureAgreesWithinTheCoveredUncertainty) {
+  if (!fs::exists(kData)) GTEST_SKIP() << kData << " not found";
+  const auto& results = sceneResults();
+  for (const std::string name : {"left", "right"}) {
+    for (const auto& [a, b] : {std::pair<std::string, std::string>{"0002", "0003"}, {"0001", "0002"}, {"0001", "0003"}}) {
+      const LidarRegression r = compareLidar(results.at(a).lidars.at(name), results.at(b).lidars.at(name), {});
+      std::cout << name << " " << a << " vs " << b << ": " << r.rotation_deg << " deg / " << r.translation_m * 1000
+                << " mm, Mahalanobis distance " << r.mahalanobis << " (point noise alone " << r.term_mahalanobis[0]
+                << ", jackknife " << r.term_mahalanobis[1] << ", association " << r.term_mahalanobis[2] << ")\n";
+      if (a == "0002") EXPECT_LE(r.mahalanobis, 4.1) << name;
+    }
   }
 }
