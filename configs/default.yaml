@@ -325,7 +325,8 @@ uncertainty:
   # scene by azimuth; default 6; 0 = off).
   jackknife_blocks: 6
   # Association spread: the voxel grid shifted by these fractions of the finest root voxel (default
-  # [0.5]) and the root voxel scaled by these factors (default [0.75, 1.5]).
+  # [0.5]; along x, y, z alone and the diagonal) and the root voxel scaled by these factors (default
+  # [0.75, 1.5]).
   grid_shifts: [0.5]
   root_size_factors: [0.75, 1.5]
   # Consider term: 1-sigma of errors common to every beam of a lidar: range offset (m, default

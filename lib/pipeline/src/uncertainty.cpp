@@ -9,7 +9,9 @@
 namespace rigcal {
 
 namespace {
-constexpr int kVariantSteps = 2;  // Gauss-Newton steps of an association variant
+// An association variant is solved by Gauss-Newton steps from the reference until a step moves no
+// parameter by more than this [rad or m] (at most resolve_iterations steps).
+constexpr double kVariantStepTolerance = 1e-6;
 
 RigProblemSettings problemSettings(const StageSettings& stage) {
   RigProblemSettings ps;
@@ -100,18 +102,29 @@ UncertaintyTerms measureUncertainty(const UncertaintySettings& u, const Features
   }
 
   // Association spread: the grid shifted, and the neighbouring root sizes. Each variant is solved
-  // by Gauss-Newton steps from the reference (a different association of the same points moves
-  // the optimum by little, so two steps converge where LM's damped start would take several).
+  // by Gauss-Newton steps from the reference until converged (a different association of the same
+  // points moves the optimum by little, so two or three steps converge where LM's damped start
+  // would take several).
   if (associate) {
     auto solveVariant = [&](const Features& variant) {
       RigProblem p(variant, M, K, problemSettings(stage));
       RigState s = ref;
-      for (int it = 0; it < kVariantSteps; ++it) s = p.plus(s, newtonStep(p, s));
-      out.linearisations += kVariantSteps;
+      for (int it = 0; it < u.resolve_iterations; ++it) {
+        const Eigen::VectorXd dx = newtonStep(p, s);
+        s = p.plus(s, dx);
+        ++out.linearisations;
+        if (dx.cwiseAbs().maxCoeff() < kVariantStepTolerance) break;
+      }
       return s;
     };
     std::vector<Eigen::VectorXd> d;
-    for (double sh : u.grid_shifts) d.push_back(delta(solveVariant(associate(ref, root_size_m, Vec3::Constant(sh * root_size_m)))));
+    // Each fraction shifts the grid along x, y and z alone and along the diagonal: with the root
+    // sizes, at least six variants, so the spread can have full rank (3 variants cover at most
+    // 3 of the 6 directions of an extrinsic).
+    const Vec3 shift_axes[4] = {Vec3::Ones(), Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()};
+    for (double sh : u.grid_shifts)
+      for (const Vec3& axis : shift_axes)
+        d.push_back(delta(solveVariant(associate(ref, root_size_m, sh * root_size_m * axis))));
     for (double f : u.root_size_factors) d.push_back(delta(solveVariant(associate(ref, f * root_size_m, Vec3::Zero()))));
     out.association = spreadCovariance(d);
   }
