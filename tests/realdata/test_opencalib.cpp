@@ -220,7 +220,9 @@ TEST(OpenCalibStatic, DISABLED_ReCaptureAgreesWithinTheCoveredUncertainty) {
       std::cout << name << " " << a << " vs " << b << ": " << r.rotation_deg << " deg / " << r.translation_m * 1000
                 << " mm, Mahalanobis distance " << r.mahalanobis << " (point noise alone " << r.term_mahalanobis[0]
                 << ", jackknife " << r.term_mahalanobis[1] << ", association " << r.term_mahalanobis[2] << ")\n";
-      if (a == "0002") EXPECT_LE(r.mahalanobis, 4.1) << name;
+      if (a == "0002") {
+        EXPECT_LE(r.mahalanobis, 4.1) << name;
+      }
     }
   }
 }
