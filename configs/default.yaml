@@ -305,6 +305,12 @@ trajectory:
   # Another lidar's scan joins a base scan when their stamps differ by at most this (s, default 0.5)
   # and by at most half the smallest base scan spacing.
   max_pair_dt_s: 0.5
+  # Keyframe-only trajectory (scans, default 10): both odometries register about one scan per
+  # keyframe spacing (keyframes.angle_deg / distance_m by the constant-velocity prediction), at
+  # most this many scans apart, and interpolate the poses of the scans between on SE(3); a
+  # strided step the prediction does not explain is retried on the next scan. 1 registers every
+  # scan; stop-and-go keyframes always do.
+  max_scan_stride: 10
 
 # Limits of a trustworthy extrinsic (CovarianceSettings): a 1-sigma above either makes the lidar
 # degenerate (deg, default 0.1; m, default 0.01); eigenvalues of the limit-scaled information below

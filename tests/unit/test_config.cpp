@@ -142,6 +142,7 @@ void expectSame(const RigOdometrySettings& c, const RigOdometrySettings& d) {
   EXPECT_EQ(c.search_yaw_deg, d.search_yaw_deg);
   EXPECT_EQ(c.turn_direction, d.turn_direction);
   EXPECT_EQ(c.max_pair_dt_s, d.max_pair_dt_s);
+  EXPECT_EQ(c.max_scan_stride, d.max_scan_stride);
 }
 
 void expectSame(const CovarianceSettings& c, const CovarianceSettings& d) {

@@ -160,7 +160,7 @@ void bindInitialGuess(MapReader& r, InitialGuessSettings& s) {
 
 void bindTrajectory(MapReader& r, RigOdometrySettings& s) {
   r.known({"odometry", "min_base_inlier_share", "min_rig_inlier_share", "search_yaw_deg", "turn_direction",
-           "max_pair_dt_s"});
+           "max_pair_dt_s", "max_scan_stride"});
   section(r, "odometry", s.odometry, bindOdometry);
   r.number("min_base_inlier_share", s.min_base_inlier_share, 0.0, 1.0);
   r.number("min_rig_inlier_share", s.min_rig_inlier_share, 0.0, 1.0);
@@ -171,6 +171,7 @@ void bindTrajectory(MapReader& r, RigOdometrySettings& s) {
   });
   integerField(r, "turn_direction", s.turn_direction, -1, 1);
   r.number("max_pair_dt_s", s.max_pair_dt_s, 0.0, 1e4, true);
+  integerField(r, "max_scan_stride", s.max_scan_stride, 1, 1'000'000);
 }
 
 void bindCovariance(MapReader& r, CovarianceSettings& s) {
@@ -288,7 +289,8 @@ void dumpCalibrateSections(std::ostringstream& o, const Config& c) {
   dumpOdometry(o, t.odometry, 4);
   o << "  min_base_inlier_share: " << num(t.min_base_inlier_share)
     << "\n  min_rig_inlier_share: " << num(t.min_rig_inlier_share) << "\n  search_yaw_deg: " << numList(t.search_yaw_deg)
-    << "\n  turn_direction: " << t.turn_direction << "\n  max_pair_dt_s: " << num(t.max_pair_dt_s) << "\n";
+    << "\n  turn_direction: " << t.turn_direction << "\n  max_pair_dt_s: " << num(t.max_pair_dt_s)
+    << "\n  max_scan_stride: " << t.max_scan_stride << "\n";
 
   o << "covariance:\n  max_stddev_rotation_deg: " << num(c.covariance.max_stddev_rotation_deg)
     << "\n  max_stddev_translation_m: " << num(c.covariance.max_stddev_translation_m)

@@ -107,6 +107,7 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
   // Initial extrinsics: the config's, or automatic (`auto`, static captures; initial_guess.h).
   const auto t_initial = Clock::now();
   initial.T_B_L = initialExtrinsics(cap, settings.initial_guess, log);
+  redeskew(&run.capture, initial.T_B_L, 0.0, 0.0);  // timed scans of `auto` lidars (capture.h)
   result.runtime.push_back({"initial extrinsics", since(t_initial)});
   throwIfCancelled(settings.cancelled, "after the initial extrinsics");
   for (int k = 0; k < K; ++k) {
@@ -162,7 +163,15 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
   result.cost_initial = before_problem.cost(initial);
 
   const auto t_opt = Clock::now();
-  const ScheduleResult sr = runSchedule(initial, M, K, associate, schedule);
+  ScheduleResult sr = runSchedule(initial, M, K, associate, schedule);
+  // Timed scans of the other lidars were deskewed through the initial extrinsics: once more
+  // through the estimate, then the schedule again from it (capture.h redeskew).
+  if (const int redone = redeskew(&run.capture, sr.state.T_B_L, 0.0, 0.0); redone > 0) {
+    if (log) log("deskew: " + std::to_string(redone) + " lidars redone through the estimated extrinsics; schedule again");
+    ScheduleResult again = runSchedule(sr.state, M, K, associate, schedule);
+    again.runs.insert(again.runs.begin(), sr.runs.begin(), sr.runs.end());
+    sr = std::move(again);
+  }
   for (const auto& r : sr.runs) {
     StageHistory h;
     h.name = "round " + std::to_string(r.round + 1) + " / " + toString(r.stage);

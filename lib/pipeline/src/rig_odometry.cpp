@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "rigcal/core/pose_track.h"
+
 namespace rigcal {
 
 namespace {
@@ -84,8 +86,24 @@ bool odometryConnected(const OdometryResult& r, double min_share) {
   return true;
 }
 
+std::vector<SE3> posesAtEveryScan(const OdometryResult& r, const std::vector<Scan>& scans) {
+  if (r.scan_index.size() == scans.size() || r.T_0_i.empty()) return r.T_0_i;
+  std::vector<std::int64_t> stamps;
+  for (const std::size_t i : r.scan_index) stamps.push_back(scans[i].stamp_ns);
+  const PoseTrack track(stamps, r.T_0_i);
+  std::vector<SE3> out;
+  if (track.empty()) return out;
+  for (const Scan& scan : scans) {
+    const std::optional<SE3> T = track.at(scan.stamp_ns);
+    if (!T) return {};
+    out.push_back(*T);
+  }
+  return out;
+}
+
 OdometryResult rigScanToMapOdometry(const RigScans& rig, const RigOdometrySettings& s, const LogFn& log) {
   OdometrySettings od = s.odometry;
+  od.max_stride = s.max_scan_stride;
   // scanToMapOdometry tries first_step_candidates (relative to the previous pose) at every step
   // whose prediction registers less than half the scan: the yaw search across a gap.
   od.first_step_candidates = yawCandidates(s.search_yaw_deg, s.turn_direction);
@@ -99,7 +117,7 @@ namespace {
 InitialTrajectory keepBase(InitialTrajectory* t) {
   if (t->base.ok) {
     t->ok = true;
-    t->T_0_i = t->base.T_0_i;
+    t->T_0_i = t->base_poses;
     t->source = "icp";
     t->message += "; kept the base-only trajectory";
   }
@@ -115,13 +133,22 @@ InitialTrajectory initialTrajectory(const std::vector<std::vector<Scan>>& scan_s
     out.message = "no base scans";
     return out;
   }
-  out.base = scanToMapOdometry(scan_sets[0], s.odometry, log, "initial trajectory");
+  OdometrySettings od = s.odometry;
+  od.max_stride = s.max_scan_stride;
+  out.base = scanToMapOdometry(scan_sets[0], od, log, "initial trajectory");
+  if (out.base.ok) {
+    out.base_poses = posesAtEveryScan(out.base, scan_sets[0]);
+    if (out.base_poses.size() != scan_sets[0].size()) {
+      out.base.ok = false;
+      out.base.message = "the registered scans' stamps do not increase";
+    }
+  }
   out.base_min_inlier_share = 1.0;
   for (std::size_t i = 1; i < out.base.inlier_share.size(); ++i)
     out.base_min_inlier_share = std::min(out.base_min_inlier_share, out.base.inlier_share[i]);
   if (odometryConnected(out.base, s.min_base_inlier_share)) {
     out.ok = true;
-    out.T_0_i = out.base.T_0_i;
+    out.T_0_i = out.base_poses;
     out.source = "icp";
     return out;
   }
@@ -160,8 +187,13 @@ InitialTrajectory initialTrajectory(const std::vector<std::vector<Scan>>& scan_s
     out.message = "neither the base lidar (" + why + ") nor the rig (" + out.rig.message + ") connects the scans";
     return keepBase(&out);
   }
+  const std::vector<SE3> rig_poses = posesAtEveryScan(out.rig, scan_sets[0]);
+  if (rig_poses.size() != scan_sets[0].size()) {
+    out.message = "the rig odometry's registered scans' stamps do not increase";
+    return keepBase(&out);
+  }
   out.ok = true;
-  out.T_0_i = out.rig.T_0_i;
+  out.T_0_i = rig_poses;
   out.source = "rig icp";
   out.message = "the base lidar alone does not connect the scans (" + why +
                 "): trajectory from the rig odometry over all lidars through their initial extrinsics";

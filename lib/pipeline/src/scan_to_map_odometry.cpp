@@ -34,6 +34,32 @@ bool usable(const IcpResult& r) {
   return r.status == IcpStatus::kConverged || r.status == IcpStatus::kMaxIterations;
 }
 
+double seconds(std::int64_t a_ns, std::int64_t b_ns) { return 1e-9 * static_cast<double>(b_ns - a_ns); }
+
+/// True when the scan carries per-point times that differ (a scan taken while moving).
+bool timed(const Scan& scan) {
+  if (!scan.hasTime() || scan.time_s.size() != scan.size()) return false;
+  const auto [lo, hi] = std::minmax_element(scan.time_s.begin(), scan.time_s.end());
+  return *hi > *lo;
+}
+
+/// The points of a timed scan in its frame at its stamp, under the constant body-frame motion
+/// D_per_s (the last registered step, D over dt_s seconds): p = interpolate(I, D, time / dt) p_tau.
+Eigen::Matrix3Xf compensated(const Scan& scan, const SE3& D, double dt_s) {
+  Eigen::Matrix3Xf out(3, scan.points.cols());
+  float last_time = std::nanf("");
+  Eigen::Isometry3f T = Eigen::Isometry3f::Identity();
+  for (Eigen::Index c = 0; c < scan.points.cols(); ++c) {
+    const float t = scan.time_s[static_cast<std::size_t>(c)];
+    if (!(t == last_time)) {
+      last_time = t;
+      T = interpolate(SE3::Identity(), D, static_cast<double>(t) / dt_s).cast<float>();
+    }
+    out.col(c) = T * scan.points.col(c);
+  }
+  return out;
+}
+
 }  // namespace
 
 OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometrySettings& s, const LogFn& log,
@@ -44,29 +70,47 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
     return out;
   }
   out.T_0_i = {SE3::Identity()};
+  out.scan_index = {0};
   out.rmse_m = {0.0};
   out.inlier_share = {1.0};
   Eigen::Matrix3Xf map = voxelDownsample(scans[0].points, s.map_voxel_m);
-  for (std::size_t i = 1; i < scans.size(); ++i) {
+  IcpSettings fine = s.icp;
+  fine.source_voxel_m = 0.0;  // each scan is downsampled once below
+  const double stride_angle_rad = s.stride_angle_deg * kDeg;
+  std::size_t i = 1;
+  while (i < scans.size()) {
+    const std::size_t m = out.T_0_i.size();  // registered scans so far
+    const std::size_t prev = out.scan_index.back();
+    const bool strided = i > prev + 1;
     const IcpTarget target(map, true, s.icp.normal_neighbors);
-    const std::size_t n_src =
-        std::max<std::size_t>(1, static_cast<std::size_t>(s.icp.source_voxel_m > 0.0
-                                                              ? voxelDownsample(scans[i].points, s.icp.source_voxel_m).cols()
-                                                              : scans[i].points.cols()));
+    // The last registered step D (over dt seconds), for the prediction and the motion compensation.
+    const bool have_step = m >= 2;
+    const SE3 D = have_step ? out.T_0_i[m - 2].inverse() * out.T_0_i[m - 1] : SE3::Identity();
+    const double dt_step = have_step ? seconds(scans[out.scan_index[m - 2]].stamp_ns, scans[prev].stamp_ns) : 0.0;
+    const Eigen::Matrix3Xf points =
+        have_step && dt_step > 0.0 && timed(scans[i]) ? compensated(scans[i], D, dt_step) : scans[i].points;
+    const Eigen::Matrix3Xf source = voxelDownsample(points, s.icp.source_voxel_m);
+    const std::size_t n_src = std::max<std::size_t>(1, static_cast<std::size_t>(source.cols()));
     const bool check_angle = i < s.expected_step_angle_rad.size();
+    const SE3& T_prev = out.T_0_i[m - 1];
     auto angleOk = [&](const SE3& T) {
       if (!check_angle) return true;
-      const double a = Eigen::AngleAxisd((out.T_0_i[i - 1].inverse() * T).linear()).angle();
+      const double a = Eigen::AngleAxisd((T_prev.inverse() * T).linear()).angle();
       return std::abs(a - s.expected_step_angle_rad[i]) <= s.step_angle_tolerance_deg * kDeg;
     };
     std::vector<SE3> guesses;
-    if (i == 1) {
+    if (!have_step) {
       guesses.push_back(SE3::Identity());
     } else {
-      // Constant-velocity prediction: the last step repeated (turntables and loops move evenly);
-      // the previous pose as the fallback (stop-and-go with an irregular stop).
-      guesses.push_back(out.T_0_i[i - 1] * (out.T_0_i[i - 2].inverse() * out.T_0_i[i - 1]));
-      guesses.push_back(out.T_0_i[i - 1]);
+      // Constant-velocity prediction: the last step repeated (scaled to this step's time where the
+      // scans are strided; turntables and loops move evenly); the previous pose as the fallback
+      // (stop-and-go with an irregular stop).
+      const bool prev_strided = prev > out.scan_index[m - 2] + 1;
+      const double ratio = (strided || prev_strided) && dt_step > 0.0
+                               ? seconds(scans[prev].stamp_ns, scans[i].stamp_ns) / dt_step
+                               : 1.0;
+      guesses.push_back(T_prev * (ratio == 1.0 ? D : interpolate(SE3::Identity(), D, ratio)));
+      guesses.push_back(T_prev);
     }
     IcpResult best;
     double best_share = -1.0;
@@ -74,7 +118,7 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
     std::string last_failure;
     auto tryGuesses = [&](const std::vector<SE3>& list, bool stop_early) {
       for (std::size_t g = 0; g < list.size(); ++g) {
-        const IcpResult r = icp(scans[i].points, target, list[g], s.icp);
+        const IcpResult r = icp(source, target, list[g], fine);
         if (!usable(r)) {
           last_failure = std::string(toString(r.status)) + ": " + r.message;
           continue;
@@ -94,8 +138,15 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
         if (stop_early && angle_ok && share >= kPredictionShare) return;  // the prediction worked
       }
     };
-    tryGuesses(guesses, i >= 2);
-    if (!best_angle_ok || best_share < kPredictionShare) {
+    tryGuesses(guesses, have_step);
+    const bool prediction_failed = !best_angle_ok || best_share < kPredictionShare;
+    if (prediction_failed && strided) {
+      // Early slip detection: a strided step the prediction does not explain is retried on the
+      // scan right after the last registered one (the cheap fallback) before any search.
+      i = prev + 1;
+      continue;
+    }
+    if (prediction_failed) {
       // The candidates (with this step's expected angle where one is known), first each a short
       // coarse ICP (kCandidateVoxelM voxels at least); the few best by (consistent angle, inlier share) then the full one.
       struct Quick {
@@ -105,15 +156,15 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
       };
       std::vector<Quick> quick;
       IcpSettings coarse = s.icp;
-      coarse.source_voxel_m = std::max(kCandidateVoxelM, s.icp.source_voxel_m);
+      coarse.source_voxel_m = 0.0;
       coarse.max_iterations = s.candidate_iterations;
-      const double n_coarse =
-          static_cast<double>(std::max<Eigen::Index>(1, voxelDownsample(scans[i].points, coarse.source_voxel_m).cols()));
+      const Eigen::Matrix3Xf coarse_source = voxelDownsample(points, std::max(kCandidateVoxelM, s.icp.source_voxel_m));
+      const double n_coarse = static_cast<double>(std::max<Eigen::Index>(1, coarse_source.cols()));
       for (const auto& c : s.first_step_candidates) {
         const Eigen::AngleAxisd aa(c.linear());
         const SE3 step = check_angle ? makeSE3(expSO3(aa.axis() * s.expected_step_angle_rad[i]), c.translation()) : c;
-        const SE3 start = out.T_0_i[i - 1] * step;
-        const IcpResult r = icp(scans[i].points, target, start, coarse);
+        const SE3 start = T_prev * step;
+        const IcpResult r = icp(coarse_source, target, start, coarse);
         if (!usable(r)) continue;
         quick.push_back({start, angleOk(r.T_target_source), static_cast<double>(r.inliers) / n_coarse});
       }
@@ -134,12 +185,31 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
       return out;
     }
     out.T_0_i.push_back(best.T_target_source);
+    out.scan_index.push_back(i);
     out.rmse_m.push_back(best.rmse_m);
     out.inlier_share.push_back(best_share);
-    map = voxelDownsample(concat(map, transformed(best.T_target_source, scans[i].points)), s.map_voxel_m);
-    if (log && (i % kLogEveryScans == 0 || i + 1 == scans.size()))
-      log(label + ": " + std::to_string(i + 1) + "/" + std::to_string(scans.size()) +
-          " scans registered (rmse " + std::to_string(best.rmse_m * 1000.0).substr(0, kRmseDigits) + " mm)");
+    map = voxelDownsample(concat(map, transformed(best.T_target_source, points)), s.map_voxel_m);
+    if (log && ((out.T_0_i.size() - 1) % kLogEveryScans == 0 || i + 1 == scans.size()))
+      log(label + ": " + std::to_string(i + 1) + "/" + std::to_string(scans.size()) + " scans" +
+          (out.T_0_i.size() == i + 1 ? std::string(" registered")
+                                     : " done, " + std::to_string(out.T_0_i.size()) + " registered") +
+          " (rmse " + std::to_string(best.rmse_m * 1000.0).substr(0, kRmseDigits) + " mm)");
+    // The next scan: one step on, or (keyframe-only) the furthest within max_stride whose
+    // predicted motion from this one stays within the stride angle and distance.
+    std::size_t next = i + 1;
+    if (s.max_stride > 1 && next < scans.size()) {
+      const SE3 step = out.T_0_i[m - 1].inverse() * best.T_target_source;
+      const double dt = seconds(scans[prev].stamp_ns, scans[i].stamp_ns);
+      const double angle_rate = dt > 0.0 ? Eigen::AngleAxisd(step.linear()).angle() / dt : 0.0;
+      const double speed = dt > 0.0 ? step.translation().norm() / dt : 0.0;
+      const std::size_t last = std::min(scans.size() - 1, i + static_cast<std::size_t>(s.max_stride));
+      while (next < last) {
+        const double ahead = seconds(scans[i].stamp_ns, scans[next + 1].stamp_ns);
+        if (angle_rate * ahead > stride_angle_rad || speed * ahead > s.stride_distance_m) break;
+        ++next;
+      }
+    }
+    i = next;
   }
   out.ok = true;
   return out;

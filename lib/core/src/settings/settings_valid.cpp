@@ -33,6 +33,9 @@ bool OdometrySettings::isValid(std::string* why) const {
       .require(min_inlier_share >= 0.0 && min_inlier_share <= 1.0, "min_inlier_share", "in [0, 1]", min_inlier_share)
       .require(candidate_iterations >= 1, "candidate_iterations", ">= 1", candidate_iterations)
       .require(candidates_refined >= 1, "candidates_refined", ">= 1", candidates_refined)
+      .require(max_stride >= 1, "max_stride", ">= 1", max_stride)
+      .require(stride_angle_deg > 0.0, "stride_angle_deg", "> 0", stride_angle_deg)
+      .require(stride_distance_m > 0.0, "stride_distance_m", "> 0", stride_distance_m)
       .ok();
 }
 
@@ -88,6 +91,7 @@ bool RigOdometrySettings::isValid(std::string* why) const {
                min_rig_inlier_share)
       .require(turn_direction >= -1 && turn_direction <= 1, "turn_direction", "-1, 0 or 1", turn_direction)
       .require(max_pair_dt_s > 0.0, "max_pair_dt_s", "> 0", max_pair_dt_s)
+      .require(max_scan_stride >= 1, "max_scan_stride", ">= 1", max_scan_stride)
       .ok();
 }
 

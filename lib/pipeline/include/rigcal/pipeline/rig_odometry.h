@@ -45,6 +45,11 @@ int turnDirection(const std::vector<SE3>& T_0_i);
 /// True when the base odometry registered every step with at least min_share of its points.
 bool odometryConnected(const OdometryResult& odometry, double min_share);
 
+/// The pose of every scan from an odometry that registered only some of them (scan_index):
+/// interpolated on SE(3) between the registered ones; empty when their stamps do not increase
+/// or a scan lies outside them.
+std::vector<SE3> posesAtEveryScan(const OdometryResult& odometry, const std::vector<Scan>& scans);
+
 /// Scan-to-map odometry over the merged rig scans (scanToMapOdometry with the yaw search and the
 /// rig inlier floor). ok = false with the failing step in message.
 OdometryResult rigScanToMapOdometry(const RigScans& rig, const RigOdometrySettings& settings = {},
@@ -55,12 +60,13 @@ struct InitialTrajectory {
   std::vector<SE3> T_0_i;          ///< base pose per base scan, frame of base scan 0
   std::string source;              ///< "icp" (base alone) or "rig icp" (all lidars)
   OdometryResult base;             ///< the base-only run (always made)
+  std::vector<SE3> base_poses;     ///< its pose at every base scan (interpolated between registered ones)
   OdometryResult rig;              ///< the rig run (made when the base alone did not connect)
   double base_min_inlier_share = 0.0;  ///< smallest step share of the base run [-]
   std::string message;             ///< why not ok, or why the base run was doubted (empty: it was not)
 };
 
-/// The base odometry; when it fails or a step falls below min_base_inlier_share, and every other
+/// The base odometry (keyframe-only: settings.max_scan_stride and odometry.stride_*); when it fails or a step falls below min_base_inlier_share, and every other
 /// lidar has an initial extrinsic (T_B_L[k] set for k >= 1), the rig odometry. Where the rig
 /// odometry cannot run (an `auto` lidar) or fails, a base run that registered every scan is kept
 /// (source "icp", the reason in message); ok = false only when neither registered every scan.

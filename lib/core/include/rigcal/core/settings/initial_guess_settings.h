@@ -41,6 +41,15 @@ struct OdometrySettings {
   /// candidates_refined of them (consistent angle first, then inlier share) get the full ICP.
   int candidate_iterations = 8;  ///< [iterations]
   int candidates_refined = 4;    ///< [candidates]
+  /// Keyframe-only registration: after scan 1 the next scan registered is the furthest one, at
+  /// most max_stride scans on, whose constant-velocity prediction from the last registered scan
+  /// turns by at most stride_angle_deg and travels at most stride_distance_m; the scans between
+  /// are skipped (their poses follow by interpolation). A strided step that fails is retried on
+  /// the next scan. 1 = every scan. initialTrajectory sets them from RigOdometrySettings::
+  /// max_scan_stride and the keyframe settings (no YAML keys of their own) [scans], [deg], [m].
+  int max_stride = 1;
+  double stride_angle_deg = 10.0;
+  double stride_distance_m = 0.5;
   /// True when every field is in range; else false with the field and the value in *why.
   bool isValid(std::string* why = nullptr) const;
 };
@@ -150,6 +159,11 @@ struct RigOdometrySettings {
   /// Another lidar's scan joins a base scan when their stamps differ by at most this, and by at
   /// most half the smallest base scan spacing [s].
   double max_pair_dt_s = 0.5;
+  /// Keyframe-only trajectory: both odometries register only about one scan per keyframe spacing
+  /// (keyframes.angle_deg / distance_m by the constant-velocity prediction), at most this many
+  /// scans apart; the poses of the scans between are interpolated on SE(3). 1 registers every
+  /// scan; stop-and-go keyframes (keyframes.stop_and_go) always register every scan [scans].
+  int max_scan_stride = 10;
   /// True when every field is in range; else false with the field and the value in *why.
   bool isValid(std::string* why = nullptr) const;
 };
