@@ -112,7 +112,15 @@ int run(SimulateOptions& o) {
       std::cerr << "rigcal simulate: --stop-scan-s needs --mode stop-and-go\n";
       return kUsage;
     }
+    if (s.sweep.record_between_stops) {
+      std::cerr << "rigcal simulate: --stop-scan-s and --record-between-stops exclude each other\n";
+      return kUsage;
+    }
     for (auto& l : s.rig.lidars) l.model.scan_period_s = o.stop_scan_s;
+  }
+  if (s.sweep.record_between_stops && s.sweep.mode != sim::SweepMode::kStopAndGo) {
+    std::cerr << "rigcal simulate: --record-between-stops needs --mode stop-and-go\n";
+    return kUsage;
   }
   if (!sim::parseSceneKind(o.scene, &s.scene.kind)) {
     std::cerr << "rigcal simulate: --scene: expected room | outdoor | corridor | field, found '" << o.scene << "'\n";
@@ -252,6 +260,12 @@ Command registerSimulate(CLI::App& parent, int argc, char** argv) {
   app->add_option("--stop-scan-s", o->stop_scan_s,
                   "stop-and-go: every lidar scans this long at each stop (0 = each lidar's scan_period_s) [s]")
       ->check(CLI::NonNegativeNumber);
+  app->add_flag("--record-between-stops", s.sweep.record_between_stops,
+                "stop-and-go: the lidars keep scanning while the turntable moves between stops (one continuous "
+                "recording; the config asks for keyframes.stop_detection)");
+  app->add_option("--move-s", s.sweep.move_s,
+                  "stop-and-go with --record-between-stops: time the turntable takes from one stop to the next [s]")
+      ->capture_default_str();
   app->add_option("--rate-deg-s", s.sweep.rate_deg_s, "continuous: turntable yaw rate [deg/s]")
       ->capture_default_str();
   app->add_option("--axis-offset-m", o->axis_offset,

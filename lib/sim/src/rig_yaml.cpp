@@ -211,6 +211,14 @@ bool writeGroundTruth(const std::string& path, const SimulationResult& r,
   out << YAML::Key << "keyframes" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   for (std::int64_t s : r.keyframe_stamps_ns) out << s;
   out << YAML::EndSeq;
+  if (!r.stop_windows_ns.empty()) {
+    // Recorded stop-and-go: the still window of every stop.
+    out << YAML::Key << "stops" << YAML::Value << YAML::BeginSeq;
+    for (const auto& [first, last] : r.stop_windows_ns)
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "still_from_ns" << YAML::Value << first << YAML::Key
+          << "still_to_ns" << YAML::Value << last << YAML::EndMap;
+    out << YAML::EndSeq;
+  }
   out << YAML::Key << "poses" << YAML::Value << YAML::BeginSeq;
   for (const StampedPose& p : r.poses) {
     out << YAML::Flow << YAML::BeginMap << YAML::Key << "stamp_ns" << YAML::Value << p.stamp_ns;
@@ -269,6 +277,10 @@ bool writeCalibrationConfig(const std::string& path, const std::string& data_dir
   out << YAML::EndMap;
   out << YAML::Key << "capture" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
       << "mode" << YAML::Value << "sweep" << YAML::EndMap;
+  if (!r.stop_windows_ns.empty())  // one continuous recording of a stop-and-go rotation
+    out << YAML::Key << "keyframes" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "stop_detection"
+        << YAML::Value << YAML::BeginMap << YAML::Key << "enabled" << YAML::Value << true << YAML::EndMap
+        << YAML::EndMap;
   out << YAML::EndMap;
   if (!out.good()) {
     if (error) *error = path + ": " + out.GetLastError();

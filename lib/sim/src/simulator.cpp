@@ -81,6 +81,8 @@ std::string validateSettings(const SimulationSettings& s) {
   const SweepSettings& w = s.sweep;
   if (w.mode == SweepMode::kStopAndGo) {
     if (w.stop_angles_deg.empty() && w.stops < 1) return "sweep.stops must be >= 1";
+    if (w.record_between_stops && !(w.move_s > 0.0 && w.move_s < w.stop_interval_s))
+      return "sweep.move_s must be in (0, stop_interval_s)";
     for (double a : w.stop_angles_deg)
       if (!std::isfinite(a)) return "sweep.stop_angles_deg must be finite";
     for (const RigLidar& l : s.rig.lidars) {
@@ -134,6 +136,8 @@ SimulationResult simulate(const SimulationSettings& settings) {
   const Trajectory& trajectory = result.trajectory;
   const SweepSettings& sweep = settings.sweep;
   const bool stop_and_go = sweep.mode == SweepMode::kStopAndGo;
+  // Stop-and-go recorded continuously: every lidar scans back to back, moving or not.
+  const bool recorded = stop_and_go && sweep.record_between_stops;
 
   // Base lidar first, then the rig's order.
   std::vector<const RigLidar*> order;
@@ -154,7 +158,7 @@ SimulationResult simulate(const SimulationSettings& settings) {
     sl.T_B_L = rl.T_B_L;
     sl.clock_offset_s = rl.clock_offset_s;
     std::vector<double> starts;
-    if (stop_and_go) {
+    if (stop_and_go && !recorded) {
       for (int j = 0; j < trajectory.stopCount(); ++j) starts.push_back(trajectory.stopTime(j) + rl.clock_offset_s);
     } else {
       const double period = rl.model.scan_period_s;
@@ -169,9 +173,21 @@ SimulationResult simulate(const SimulationSettings& settings) {
     result.lidars.push_back(std::move(sl));
   }
 
-  // Keyframes are base-lidar scans: every stop, or every keyframe_every-th scan.
+  // Keyframes are base-lidar scans: every stop, or every keyframe_every-th scan; recorded
+  // stop-and-go: per stop the middle one of the base scans that lie wholly in its still window.
+  for (int k = 0; recorded && k < trajectory.stopCount(); ++k) {
+    const double t0 = trajectory.stopTime(k), t1 = t0 + trajectory.stillDuration(k);
+    result.stop_windows_ns.push_back({trajectory.stampNs(t0), trajectory.stampNs(t1)});
+    std::vector<std::int64_t> still;
+    for (const ScanJob& job : jobs) {
+      const double start = trajectory.timeOf(job.stamp_ns);
+      if (job.lidar == 0 && start >= t0 - 1e-9 && start + order[0]->model.scan_period_s <= t1 + 1e-9)
+        still.push_back(job.stamp_ns);
+    }
+    if (!still.empty()) result.keyframe_stamps_ns.push_back(still[(still.size() - 1) / 2]);
+  }
   for (const ScanJob& job : jobs) {
-    if (job.lidar != 0) continue;
+    if (job.lidar != 0 || recorded) continue;
     if (stop_and_go || job.scan % static_cast<std::size_t>(sweep.keyframe_every) == 0) {
       result.keyframe_stamps_ns.push_back(job.stamp_ns);
     }
@@ -188,7 +204,7 @@ SimulationResult simulate(const SimulationSettings& settings) {
     for (std::size_t i = next++; i < jobs.size(); i = next++) {
       const ScanJob& job = jobs[i];
       SimulatedLidar& sl = result.lidars[job.lidar];
-      sl.scans[job.scan] = simulateScan(scene, sl, trajectory, job.stamp_ns, !stop_and_go,
+      sl.scans[job.scan] = simulateScan(scene, sl, trajectory, job.stamp_ns, !stop_and_go || recorded,
                                         settings.noise, Rng(mixSeed(settings.seed, job.lidar, job.scan)));
     }
   };

@@ -44,6 +44,12 @@ std::vector<double> stopAnglesWithGap(int stops, double step_deg, double gap_deg
   return angles;
 }
 
+double Trajectory::stillDuration(int k) const {
+  const SweepSettings& s = settings_;
+  if (!s.record_between_stops || k + 1 >= stopCount()) return s.stop_interval_s;
+  return s.stop_interval_s - s.move_s;
+}
+
 double Trajectory::duration() const {
   const SweepSettings& s = settings_;
   switch (s.mode) {
@@ -85,6 +91,15 @@ SE3 Trajectory::T_S_B(double t_s) const {
                              std::max(stopCount() - 1, 0));
     yaw = stopYawDeg(k) * kDeg;
     wobble = stop_wobble_rpy_.empty() ? Vec3::Zero() : stop_wobble_rpy_[static_cast<std::size_t>(k)];
+    const double into_move = t_s - stopTime(k) - stillDuration(k);
+    if (s.record_between_stops && k + 1 < stopCount() && into_move > 0.0) {
+      // Moving to stop k + 1: the share of the way done follows (1 - cos(pi u)) / 2, u in [0, 1],
+      // so the speed starts and ends at zero.
+      const double u = std::min(into_move / s.move_s, 1.0);
+      const double w = 0.5 * (1.0 - std::cos(M_PI * u));
+      yaw += w * (stopYawDeg(k + 1) - stopYawDeg(k)) * kDeg;
+      if (!stop_wobble_rpy_.empty()) wobble += w * (stop_wobble_rpy_[static_cast<std::size_t>(k + 1)] - wobble);
+    }
   } else {
     yaw = s.rate_deg_s * kDeg * t_s;
   }

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rigcal/core/pose_track.h"
@@ -53,6 +54,9 @@ struct SimulationResult {
   std::vector<SimulatedLidar> lidars;          ///< base lidar first, then the rig's order
   std::vector<StampedPose> poses;              ///< T_W_B at every scan stamp, sorted, unique
   std::vector<std::int64_t> keyframe_stamps_ns;///< base-lidar scan stamps of the keyframes
+  /// Stop-and-go with record_between_stops: the still window [first, last] of every stop [ns]
+  /// (keyframe_stamps_ns has the middle base scan wholly inside each); empty otherwise.
+  std::vector<std::pair<std::int64_t, std::int64_t>> stop_windows_ns;
   std::vector<ScenePlane> planes;              ///< every scene face as a plane in W, by id
   std::vector<Face> faces;                     ///< the scene faces in W (same ids)
   SE3 T_S_W = SE3::Identity();                 ///< W in the scene frame

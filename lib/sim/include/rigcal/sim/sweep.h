@@ -25,6 +25,14 @@ struct SweepSettings {
   std::vector<double> stop_angles_deg;
   double sweep_angle_deg = 360.0;  ///< total turn (turntable) or arc of the loop [deg]
   double stop_interval_s = 1.0;    ///< stop-and-go: time from one stop to the next [s]
+  /// Stop-and-go: the lidars keep scanning while the turntable moves from one stop to the next, as
+  /// one continuous recording (scans every scan_period_s, per-point time on every scan, the moving
+  /// ones motion-distorted). false: one scan per lidar at each stop, the turntable jumping between.
+  bool record_between_stops = false;
+  /// Stop-and-go with record_between_stops: the turntable moves to the next stop during the last
+  /// move_s of each stop interval (cosine speed profile: still, smooth start and stop), so the rig
+  /// is still for stop_interval_s - move_s at every stop (the last stop to the end) [s].
+  double move_s = 0.4;
   double rate_deg_s = 20.0;        ///< continuous: turntable yaw rate [deg/s]
   /// Turntable axis position in the base frame at the first stop [m] (only x, y are used; the
   /// axis is vertical in the scene and the turntable surface is the floor, z = 0).
@@ -54,6 +62,10 @@ class Trajectory {
   int stopCount() const;
   /// Stop-and-go: turntable yaw of stop k relative to the first stop [deg].
   double stopYawDeg(int k) const;
+  /// Stop-and-go: the time after stopTime(k) at which the turntable starts moving to stop k + 1
+  /// (record_between_stops: stop_interval_s - move_s; the last stop and the jumping mode: the whole
+  /// interval) [s]; the rig is still on [stopTime(k), stopTime(k) + stillDuration(k)].
+  double stillDuration(int k) const;
   /// The clock stamp of time t since the sweep start [ns], and back.
   std::int64_t stampNs(double t_s) const;
   double timeOf(std::int64_t stamp_ns) const;
