@@ -65,6 +65,25 @@ keyframes:
   # default 0.02) belong to one stop.
   still_angle_deg: 0.2
   still_distance_m: 0.02
+  # One continuous recording of a stop-and-go rotation (scans keep coming while the rig moves
+  # between stops): detect the stops and integrate each lidar's scans over every stop into one
+  # static keyframe (docs/input-formats.md "Stop detection"). Off (default): every scan as recorded.
+  stop_detection:
+    enabled: false
+    # What tells still from moving: auto (default; the given base poses when there are any, else
+    # the base lidar), poses, or lidar (scan-to-scan registration of consecutive base scans).
+    motion: auto
+    # Consecutive base scans are still when the base moved less than still_angle_deg (deg, default
+    # 0.05) and still_distance_m (m, default 0.005) between them.
+    still_angle_deg: 0.05
+    still_distance_m: 0.005
+    # A base scan still with both neighbours is in a stop; a stop has at least min_scans of them
+    # (scans, default 3).
+    min_scans: 3
+    # Scans integrated per lidar and stop, the middle ones (scans, default 10; 0 = all).
+    max_scans: 10
+    # motion lidar: voxel of the downsampled base scans that are registered (m, default 0.25).
+    voxel_m: 0.25
 
 # Staged bundle adjustment (ScheduleSettings): `rounds` association rounds, each running `stages`
 # in order with re-association before every stage.

@@ -176,6 +176,14 @@ TEST(Config, DefaultYamlDocumentsTheStructDefaults) {
   EXPECT_EQ(c.keyframes.stop_and_go, d.keyframes.stop_and_go);
   EXPECT_EQ(c.keyframes.still_angle_deg, d.keyframes.still_angle_deg);
   EXPECT_EQ(c.keyframes.still_distance_m, d.keyframes.still_distance_m);
+  const StopDetectionSettings sd;
+  EXPECT_EQ(c.keyframes.stop_detection.enabled, sd.enabled);
+  EXPECT_EQ(c.keyframes.stop_detection.motion, sd.motion);
+  EXPECT_EQ(c.keyframes.stop_detection.still_angle_deg, sd.still_angle_deg);
+  EXPECT_EQ(c.keyframes.stop_detection.still_distance_m, sd.still_distance_m);
+  EXPECT_EQ(c.keyframes.stop_detection.min_scans, sd.min_scans);
+  EXPECT_EQ(c.keyframes.stop_detection.max_scans, sd.max_scans);
+  EXPECT_EQ(c.keyframes.stop_detection.voxel_m, sd.voxel_m);
   EXPECT_EQ(c.threads, d.threads);
   // The calibrate sections, against default-constructed structs (not against Config's members, so
   // a default set in Config instead of the struct fails too).
@@ -416,6 +424,10 @@ TEST(Config, ErrorsNameFileLineAndKey) {
       {"data: d\nbase_lidar: top\nlidars:\n  top: {}\nthreads: -1\n", "threads: expected an integer in [0, 1024]"},
       {"data: d\nbase_lidar: top\nlidars:\n  top: {}\nkeyframes: {stop_and_go: maybe}\n",
        "keyframes.stop_and_go: expected true or false"},
+      {"data: d\nbase_lidar: top\nlidars:\n  top: {}\nkeyframes: {stop_detection: {motion: imu}}\n",
+       "keyframes.stop_detection.motion: expected auto, poses or lidar, found 'imu'"},
+      {"data: d\nbase_lidar: top\nlidars:\n  top: {}\nkeyframes:\n  stop_detection: {min_scans: 0}\n",
+       "config.yaml:6: keyframes.stop_detection.min_scans: expected an integer in [1, 1000000]"},
       {"data: d\nbase_lidar: top\nlidars:\n  top: {min_range_m: 5, max_range_m: 2}\n",
        "lidars.top.max_range_m: max_range_m must exceed min_range_m"},
       {"base_lidar: top\nlidars:\n  top: {}\n", "config.yaml:1: required key 'data' is missing"},

@@ -107,13 +107,28 @@ void bindCapture(MapReader& r, CaptureSettings& c) {
   r.finish();
 }
 
+const config_detail::Names<StopMotionSource> kStopMotionNames = {
+    {"auto", StopMotionSource::kAuto}, {"poses", StopMotionSource::kPoses}, {"lidar", StopMotionSource::kLidar}};
+
+void bindStopDetection(MapReader& r, StopDetectionSettings& s) {
+  r.known({"enabled", "motion", "still_angle_deg", "still_distance_m", "min_scans", "max_scans", "voxel_m"});
+  r.boolean("enabled", s.enabled);
+  config_detail::choice(r, "motion", s.motion, kStopMotionNames);
+  r.number("still_angle_deg", s.still_angle_deg, 0.0, 180.0, true);
+  r.number("still_distance_m", s.still_distance_m, 0.0, 1e4, true);
+  config_detail::integerField(r, "min_scans", s.min_scans, 1, 1'000'000);
+  config_detail::integerField(r, "max_scans", s.max_scans, 0, 1'000'000);
+  r.number("voxel_m", s.voxel_m, 0.0, 1e3, true);
+}
+
 void bindKeyframes(MapReader& r, KeyframeSettings& k) {
-  r.known({"angle_deg", "distance_m", "stop_and_go", "still_angle_deg", "still_distance_m"});
+  r.known({"angle_deg", "distance_m", "stop_and_go", "still_angle_deg", "still_distance_m", "stop_detection"});
   r.number("angle_deg", k.angle_deg, 0.0, 180.0, true);
   r.number("distance_m", k.distance_m, 0.0, 1e4, true);
   r.boolean("stop_and_go", k.stop_and_go);
   r.number("still_angle_deg", k.still_angle_deg, 0.0, 180.0, true);
   r.number("still_distance_m", k.still_distance_m, 0.0, 1e4, true);
+  config_detail::section(r, "stop_detection", k.stop_detection, bindStopDetection);
   r.finish();
 }
 
@@ -283,6 +298,12 @@ std::string dumpConfig(const Config& c) {
     << "\n  stop_and_go: " << (c.keyframes.stop_and_go ? "true" : "false")
     << "\n  still_angle_deg: " << num(c.keyframes.still_angle_deg)
     << "\n  still_distance_m: " << num(c.keyframes.still_distance_m) << "\n";
+  const StopDetectionSettings& sd = c.keyframes.stop_detection;
+  o << "  stop_detection:\n    enabled: " << (sd.enabled ? "true" : "false") << "\n    motion: "
+    << (sd.motion == StopMotionSource::kPoses ? "poses" : sd.motion == StopMotionSource::kLidar ? "lidar" : "auto")
+    << "\n    still_angle_deg: " << num(sd.still_angle_deg) << "\n    still_distance_m: " << num(sd.still_distance_m)
+    << "\n    min_scans: " << sd.min_scans << "\n    max_scans: " << sd.max_scans
+    << "\n    voxel_m: " << num(sd.voxel_m) << "\n";
   config_detail::dumpCalibrateSections(o, c);
   o << "threads: " << c.threads << "\n";
   return o.str();

@@ -9,6 +9,7 @@
 #include "rigcal/pipeline/initial_guess.h"
 #include "rigcal/pipeline/keyframes.h"
 #include "rigcal/pipeline/rig_odometry.h"
+#include "rigcal/pipeline/stop_detection.h"
 
 namespace rigcal {
 
@@ -38,10 +39,41 @@ std::vector<SE3> icpTrajectory(const Capture& capture, const std::vector<std::ve
   return r.T_0_i;
 }
 
+Capture integrateDetectedStops(Capture capture, const CalibrateSettings& settings, const LogFn& log,
+                               KeyframeSettings* keyframes) {
+  const StopDetectionSettings& sd = settings.keyframes.stop_detection;
+  StopDetection stops = detectStops(capture, sd, settings.num_threads);
+  const std::size_t base_scans = capture.lidars[0].scans.size();
+  capture = integrateStops(std::move(capture), &stops, sd);
+  if (log) {
+    std::string per_lidar;
+    for (std::size_t k = 0; k < capture.lidars.size(); ++k) {
+      int lo = 1 << 30, hi = 0;
+      for (const auto& s : stops.stops) lo = std::min(lo, s.scans[k]), hi = std::max(hi, s.scans[k]);
+      per_lidar += (k ? ", " : "") + capture.lidars[k].name + " " + std::to_string(lo) + "-" + std::to_string(hi);
+    }
+    log("stop detection (" + stops.motion + "): " + std::to_string(stops.stops.size()) + " stops in " +
+        std::to_string(base_scans) + " base scans; scans integrated per stop: " + per_lidar);
+  }
+  for (std::size_t k = 0; k < capture.lidars.size(); ++k)
+    if (capture.lidars[k].scans.empty())
+      throw Error(ErrorKind::kData, capture.lidars[k].source,
+                  "stop detection: no scan of lidar '" + capture.lidars[k].name + "' lies wholly inside a stop");
+  keyframes->stop_and_go = false;  // every integrated stop is a keyframe
+  keyframes->angle_deg = 0.0;
+  keyframes->distance_m = 0.0;
+  return capture;
+}
+
 }  // namespace
 
 KeyframedCapture keyframeCapture(Capture capture, const CalibrateSettings& settings, const LogFn& log) {
   if (capture.lidars.empty()) throw Error(ErrorKind::kData, capture.source, "the capture has no lidars");
+  // One continuous stop-and-go recording: one integrated scan per lidar and stop, and every stop a
+  // keyframe (stop_detection.h).
+  KeyframeSettings keyframe_settings = settings.keyframes;
+  if (settings.keyframes.stop_detection.enabled && capture.mode != CaptureMode::kStatic)
+    capture = integrateDetectedStops(std::move(capture), settings, log, &keyframe_settings);
   KeyframedCapture cap;
   cap.mode = capture.mode;
   cap.source = capture.source;
@@ -89,7 +121,7 @@ KeyframedCapture keyframeCapture(Capture capture, const CalibrateSettings& setti
   if (capture.mode == CaptureMode::kStatic) {
     keyframes.push_back(Keyframe{0, base_stamps.front(), SE3::Identity()});
   } else {
-    keyframes = selectKeyframes(base_stamps, base_poses, settings.keyframes);
+    keyframes = selectKeyframes(base_stamps, base_poses, keyframe_settings);
   }
   // Scans move into the capture on their last use (memory: a copy of every scan doubled the peak).
   std::vector<int> base_uses(base.size(), 0);

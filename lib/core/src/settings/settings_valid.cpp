@@ -97,6 +97,17 @@ bool KeyframeSettings::isValid(std::string* why) const {
       .require(distance_m > 0.0, "distance_m", "> 0", distance_m)
       .require(still_angle_deg > 0.0, "still_angle_deg", "> 0", still_angle_deg)
       .require(still_distance_m > 0.0, "still_distance_m", "> 0", still_distance_m)
+      .nested(stop_detection, "stop_detection")
+      .ok();
+}
+
+bool StopDetectionSettings::isValid(std::string* why) const {
+  return SettingsCheck(why)
+      .require(still_angle_deg > 0.0, "still_angle_deg", "> 0", still_angle_deg)
+      .require(still_distance_m > 0.0, "still_distance_m", "> 0", still_distance_m)
+      .require(min_scans >= 1, "min_scans", ">= 1", min_scans)
+      .require(max_scans >= 0, "max_scans", ">= 0", max_scans)
+      .require(voxel_m > 0.0, "voxel_m", "> 0", voxel_m)
       .ok();
 }
 
