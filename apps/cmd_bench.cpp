@@ -1,4 +1,4 @@
-// `rigcal bench --suite solver|association|registration|pipeline [--quick] [--json]`. The solver
+// `rigcal bench --suite solver|association|registration|pipeline|read [--quick] [--json]`. The solver
 // suite (here): rigcal's joint iteration against the per-point (BALM), 4-point (mlcc-style) and
 // Ceres plane-adjustment baselines on the same associations and start, on the sample sweep (or,
 // with --quick, a synthetic rig), plus scaling runs (docs/benchmarks.md "Solver"). The other
@@ -188,7 +188,7 @@ void printTable(const bench::SolverSuiteResult& r) {
 }
 
 int runBench(const BenchOptions& o) {
-  if (o.suite == "association" || o.suite == "registration" || o.suite == "pipeline") {
+  if (o.suite == "association" || o.suite == "registration" || o.suite == "pipeline" || o.suite == "read") {
 #ifdef RIGCAL_HAVE_BENCH_SUITES
     return runBenchSuite(o.suite, o.quick, o.json);
 #else
@@ -198,7 +198,7 @@ int runBench(const BenchOptions& o) {
   }
   if (o.suite != "solver") {
     std::cerr << "rigcal bench: unknown suite '" << o.suite
-              << "' (available: solver, association, registration, pipeline)\n";
+              << "' (available: solver, association, registration, pipeline, read)\n";
     return kUsage;
   }
   if (!o.quick && !std::filesystem::exists(std::filesystem::path(o.sample_data) / "config.yaml"))
@@ -220,7 +220,7 @@ Command registerBench(CLI::App& parent) {
       "bench", "time rigcal against the approaches users would pick instead (docs/benchmarks.md)");
   app->add_option("--suite", o->suite,
                   "which suite to run: solver (rigcal vs per-point, 4-point, plane adjustment), association, "
-                  "registration, pipeline")
+                  "registration, pipeline, read (sweep directory vs bag read throughput)")
       ->capture_default_str();
   app->add_flag("--quick", o->quick, "smaller problem (solver: a synthetic rig), finishes within 45 s");
   app->add_option("--sample-data", o->sample_data,

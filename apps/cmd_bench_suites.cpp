@@ -15,6 +15,7 @@
 
 #include "commands.h"
 #include "rigcal/core/error.h"
+#include "rigcal/bench/read_throughput.h"
 #include "rigcal/bench/suites.h"
 
 namespace rigcal::app {
@@ -277,6 +278,45 @@ json pipelineJson(bool quick) {
   return j;
 }
 
+// ---- read ----
+
+json readJson(bool quick) {
+  bench::ReadSuiteSettings s;
+  if (quick) {
+    s.scans = 10;
+    s.points = 50'000;
+  }
+  const bench::ReadSuiteResult r = bench::runReadSuite(s);
+  json j;
+  j["settings"] = {{"scans", s.scans}, {"points_per_scan", s.points}, {"repeats", s.repeats}};
+  json formats = json::array(), rows = json::array();
+  for (const auto& f : r.formats) {
+    formats.push_back({{"name", f.name}, {"points", f.points}, {"bytes", f.bytes}, {"cpu_s", number(f.cpu_s)},
+                       {"wall_s", number(f.wall_s)}, {"points_per_s", number(f.points_per_s)},
+                       {"ratio_to_sweep_directory", number(f.ratio)}, {"checksum", number(f.checksum)}});
+    rows.push_back({f.name, f.points, cell(f.bytes / 1e6), cell(f.cpu_s), cell(f.wall_s), cell(f.points_per_s / 1e6),
+                    cell(f.ratio)});
+  }
+  j["formats"] = formats;
+  double worst = 1e300;
+  for (std::size_t i = 1; i < r.formats.size(); ++i) worst = std::min(worst, r.formats[i].ratio);
+  j["min_ratio_bag_to_sweep_directory"] = number(r.formats.size() > 1 ? worst : 0.0);
+  j["tables"] = json::array({table("Read throughput: io::loadCapture of the same " + std::to_string(s.scans) + " x " +
+                                       std::to_string(s.points) + " points (x y z intensity time, float32), median of " +
+                                       std::to_string(s.repeats) + " alternating passes, 1 thread",
+                                   {"input", "points", "size [MB]", "CPU [s]", "wall [s]", "Mpoints/s (CPU)",
+                                    "ratio to sweep directory"},
+                                   rows)});
+  j["notes"] = json::array(
+      {"Each pass is a full io::loadCapture from a config (decode, range filter, per-point time), as rigcal "
+       "calibrate reads its capture; the files are written once beforehand (PCD by io::writeSweepPcd, the bags by "
+       "the benchmark's own writers, bench/src/read_throughput_writers.cpp) and are in the page cache.",
+       "Compressed chunks (zstd, lz4, bz2) are not in this table: their writers are the Python packages of the "
+       "tests (tests/benchmarks/bench_bag_read.cpp reads those)."});
+  j["total_s"] = number(r.total_s);
+  return j;
+}
+
 std::string text(const json& v) {
   if (v.is_string()) return v.get<std::string>();
   if (v.is_null()) return "-";
@@ -313,6 +353,8 @@ int runBenchSuite(const std::string& suite, bool quick, bool json_output) {
   json j;
   if (suite == "association")
     j = associationJson(quick);
+  else if (suite == "read")
+    j = readJson(quick);
   else if (suite == "registration")
     j = registrationJson(quick);
   else if (suite == "pipeline") {
@@ -324,7 +366,7 @@ int runBenchSuite(const std::string& suite, bool quick, bool json_output) {
       return kUsage;
     }
   } else {
-    std::cerr << "rigcal bench: unknown suite '" << suite << "' (solver, association, registration, pipeline)\n";
+    std::cerr << "rigcal bench: unknown suite '" << suite << "' (solver, association, registration, pipeline, read)\n";
     return kUsage;
   }
   json out;

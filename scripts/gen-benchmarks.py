@@ -4,7 +4,7 @@
     python3 scripts/gen-benchmarks.py [--rigcal build/bin/rigcal] [--quick] [--json-dir DIR]
                                       [--from-json DIR] [--out docs/benchmarks.md]
 
-Runs the solver, association, registration and pipeline suites from the repository root (the
+Runs the solver, association, registration, pipeline and read suites from the repository root (the
 solver suite reads sample_data/), keeps each suite's JSON (--json-dir), and renders: the machine
 (lscpu model, cores, memory), the commands, the solver suite's own tables, a generic table
 renderer for the other suites ({"suite", "tables": [{"title", "columns", "rows"}], "notes"}), and
@@ -20,7 +20,7 @@ import subprocess
 import sys
 import time
 
-SUITES = ["solver", "association", "registration", "pipeline"]
+SUITES = ["solver", "association", "registration", "pipeline", "read"]
 
 
 def machine():

@@ -1,4 +1,4 @@
-// `rigcal bench --suite association|registration|pipeline --quick --json` through the binary: one
+// `rigcal bench --suite association|registration|pipeline|read --quick --json` through the binary: one
 // JSON object on stdout in the schema docs/benchmarks-suites.md documents (suite, quick, tables of
 // title/columns/rows, notes), within the 30 s quick budget, and with results that say the
 // measured methods worked (features found, registrations near the truth, calibration improved).
@@ -119,6 +119,20 @@ TEST(BenchSuites, PipelineQuick) {
   }
   EXPECT_GT(num(j, "/icp_calibration/gicp_calls"_json_pointer), 0.0);
   EXPECT_TRUE(std::isfinite(num(j, "/speedup_vs_icp_calibration"_json_pointer)));
+}
+
+TEST(BenchSuites, ReadQuick) {
+  const json j = parseSuite(runBench("--suite read --quick --json"), "read");
+  ASSERT_TRUE(j.contains("formats") && j["formats"].size() == 4u);
+  const double scans = num(j, "/settings/scans"_json_pointer), per_scan = num(j, "/settings/points_per_scan"_json_pointer);
+  const double checksum = num(j["formats"][0], "/checksum"_json_pointer);
+  for (const auto& f : j["formats"]) {
+    // Every container read back every point the sweep directory holds, with the same values.
+    EXPECT_EQ(num(f, "/points"_json_pointer), scans * per_scan) << f["name"];
+    EXPECT_NEAR(num(f, "/checksum"_json_pointer), checksum, 1e-9 * std::abs(checksum)) << f["name"];
+    EXPECT_GT(num(f, "/points_per_s"_json_pointer), 0.0) << f["name"];
+  }
+  EXPECT_TRUE(std::isfinite(num(j, "/min_ratio_bag_to_sweep_directory"_json_pointer)));
 }
 
 TEST(BenchSuites, UnknownSuiteIsAUsageError) {

@@ -1,0 +1,49 @@
+// The `read` suite of `rigcal bench` (docs/benchmarks-suites.md): reading the same points from a
+// sweep directory (binary PCD files, io::readPointFile as the loader reads them) and from each bag
+// container rigcal reads, in points per second. The bags are written here by tiny writers for this
+// benchmark only (read_throughput_writers.cpp: MCAP with uncompressed chunks, ROS 1 bag v2.0 with
+// uncompressed chunks, rosbag2 SQLite); the correctness tests use independent Python writers.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "rigcal/core/scan.h"
+
+namespace rigcal::bench {
+
+struct ReadSuiteSettings {
+  int scans = 40;             ///< scans written [-]
+  int points = 100'000;       ///< points per scan (x y z intensity t, float32) [-]
+  int repeats = 3;            ///< alternating read passes per format; the median is reported [-]
+  std::string dir;            ///< where the files go; empty: a fresh folder under the temp directory
+};
+
+struct ReadFormatRun {
+  std::string name;           ///< "sweep directory (PCD)", "MCAP", ...
+  std::size_t points = 0;     ///< points read per pass
+  std::size_t bytes = 0;      ///< bytes on disk
+  double cpu_s = 0.0;         ///< median process CPU time of one pass [s]
+  double wall_s = 0.0;        ///< median wall time of one pass [s]
+  double points_per_s = 0.0;  ///< points / cpu_s
+  double ratio = 0.0;         ///< points_per_s / the sweep directory's
+  /// sum over the points read of x + 2 y + 3 z + 4 time + stamp offset: equal for every format
+  /// when each reads the same points
+  double checksum = 0.0;
+};
+
+struct ReadSuiteResult {
+  std::vector<ReadFormatRun> formats;  ///< the sweep directory first
+  double total_s = 0.0;
+};
+
+ReadSuiteResult runReadSuite(const ReadSuiteSettings& settings);
+
+/// The benchmark's bag writers (one topic "/lidar/points", sensor_msgs PointCloud2 with float32
+/// fields x y z intensity time, time relative to header.stamp [s]); return "" or the error.
+std::string writeBenchMcap(const std::string& path, const std::vector<Scan>& scans);
+std::string writeBenchRos1(const std::string& path, const std::vector<Scan>& scans);
+std::string writeBenchRosbag2(const std::string& path, const std::vector<Scan>& scans);
+
+}  // namespace rigcal::bench
