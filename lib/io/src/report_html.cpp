@@ -147,6 +147,7 @@ std::string report::html(const CalibrationResult& r, const MergedClouds& before,
            fixedText(l.residual_rms_m * 1000, 2) + " mm after; " + std::to_string(l.features) + " features.</p>\n";
     out += "<p" + std::string(l.observability.ok ? "" : " class=\"warn\"") + ">Observability: " +
            esc(observabilityWords(l)) + "</p>\n";
+    if (!l.limited_by.empty()) out += "<p>Uncertainty " + esc(uncertaintyWords(l)) + ".</p>\n";
   }
   if (!r.pairs.empty()) {
     out += "<h2>Lidar pairs</h2>\n<p class=\"note\">T_a_b = T_base_a<sup>-1</sup> T_base_b maps points of b into a; "

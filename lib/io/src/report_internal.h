@@ -97,6 +97,11 @@ Table pairsTable(const CalibrationResult& result);
 std::string conventionWords(const CalibrationResult& result, const LidarResult& lidar);
 std::string observabilityWords(const LidarResult& lidar);
 
+/// "limited by <term> (largest 1-sigma: point noise a deg / b mm, ...; reported ...)": which
+/// covariance term dominates and each term's largest rotation and translation 1-sigma; empty when
+/// the lidar has no terms (the base lidar).
+std::string uncertaintyWords(const LidarResult& lidar);
+
 /// "value +- sigma" with fixed decimals.
 std::string pm(double value, double sigma, int decimals);
 

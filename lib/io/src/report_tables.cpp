@@ -1,4 +1,5 @@
 // The tables and sentences report.txt and report.html share (io/report_internal.h).
+#include <algorithm>
 #include <cmath>
 
 #include "rigcal/io/number_text.h"
@@ -137,6 +138,18 @@ std::string conventionWords(const CalibrationResult& r, const LidarResult& l) {
          "1-sigma of a perturbation applied on the left, in the base frame: rotation about the base axes, "
          "translation along them. The inverse T_lidar_base maps base points into the lidar; its +- are in the "
          "lidar frame.";
+}
+
+std::string uncertaintyWords(const LidarResult& l) {
+  if (l.limited_by.empty()) return "";
+  auto sig = [](const Mat6& m) {
+    return fixedText(std::sqrt(std::max(0.0, m.diagonal().head<3>().maxCoeff())) * 180.0 / M_PI, 4) + " deg / " +
+           fixedText(std::sqrt(std::max(0.0, m.diagonal().tail<3>().maxCoeff())) * 1000.0, 2) + " mm";
+  };
+  return "limited by " + l.limited_by + " (largest 1-sigma: point noise " + sig(l.covariance_point_noise) +
+         ", scan-to-scan (jackknife) " + sig(l.covariance_jackknife) + ", association " +
+         sig(l.covariance_association) + ", sensor intrinsics (consider) " + sig(l.covariance_consider) +
+         "; reported " + sig(l.covariance) + ")";
 }
 
 std::string observabilityWords(const LidarResult& l) {

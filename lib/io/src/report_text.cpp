@@ -1,6 +1,5 @@
 // OUT/report.txt (io/report.h reportText): the summary table first, then the details.
 #include <algorithm>
-#include <cmath>
 #include <sstream>
 
 #include "rigcal/io/number_text.h"
@@ -148,18 +147,7 @@ std::string reportText(const CalibrationResult& r, const std::vector<SharedPlane
            " mm (" + (l.noise_estimated ? "estimated" : "given") + "); " + std::to_string(l.features) + " features, " +
            std::to_string(l.points) + " points, " + std::to_string(l.scans) + " scans\n";
     out += wrapped("observability: " + report::observabilityWords(l), "  ");
-    if (!l.limited_by.empty()) {
-      // Each term's largest 1-sigma (rotation, translation), so the reader sees what the covering is made of.
-      auto sig = [](const Mat6& m) {
-        return fixedText(std::sqrt(std::max(0.0, m.diagonal().head<3>().maxCoeff())) * 180.0 / M_PI, 4) + " deg / " +
-               fixedText(std::sqrt(std::max(0.0, m.diagonal().tail<3>().maxCoeff())) * 1000.0, 2) + " mm";
-      };
-      out += wrapped("uncertainty limited by " + l.limited_by + " (largest 1-sigma: point noise " +
-                         sig(l.covariance_point_noise) + ", scan-to-scan (jackknife) " + sig(l.covariance_jackknife) +
-                         ", association " + sig(l.covariance_association) + ", sensor intrinsics (consider) " +
-                         sig(l.covariance_consider) + "; reported " + sig(l.covariance) + ")",
-                     "  ");
-    }
+    if (!l.limited_by.empty()) out += wrapped("uncertainty " + report::uncertaintyWords(l), "  ");
     out += "\n";
   }
   if (!r.pairs.empty()) {
