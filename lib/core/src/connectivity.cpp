@@ -70,8 +70,7 @@ Eigen::MatrixXd planeFisherInformation(const RigProblem& problem, const RigState
     Vec3 origin;
     const auto world = problem.worldClusters(state, static_cast<int>(i), &obs_index, &origin);
     if (world.size() < 2) continue;
-    PointCluster merged;
-    for (const auto& w : world) merged += w;
+    const PointCluster merged = mergedCluster(world);
     Eigen::SelfAdjointEigenSolver<Mat3> es(merged.scatter());
     const Vec3 nrm = es.eigenvectors().col(0);
     Mat3 Bt = Mat3::Zero();  // rows: the plane's two tangent directions, then 0

@@ -76,8 +76,7 @@ FeatureDerivatives featureDerivatives(FeatureKind kind, const std::vector<PointC
   const int V = static_cast<int>(world.size());
   FeatureDerivatives out;
   out.J = Eigen::VectorXd::Zero(6 * V);
-  PointCluster merged;
-  for (const auto& w : world) merged += w;
+  const PointCluster merged = mergedCluster(world);
   if (merged.empty()) return out;
   const double N = merged.N;
   const Eig eig = decompose(merged);

@@ -75,8 +75,7 @@ FeatureGradientJacobian featureGradientJacobian(FeatureKind kind, const std::vec
   FeatureGradientJacobian out;
   out.direct.assign(V, Mat69::Zero());
   out.merged.assign(V, Mat69::Zero());
-  PointCluster m;
-  for (const auto& w : world) m += w;
+  const PointCluster m = mergedCluster(world);
   const double N = m.N;
   Eigen::SelfAdjointEigenSolver<Mat3> es(m.scatter());
   const Vec3 lambda = es.eigenvalues();

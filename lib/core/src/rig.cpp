@@ -98,8 +98,7 @@ double RigProblem::cost(const RigState& state) const {
     for (int i = b; i < e; ++i) {
       const auto world = worldClusters(state, i);
       if (world.size() < 2) continue;
-      PointCluster merged;
-      for (const auto& w : world) merged += w;
+      const PointCluster merged = mergedCluster(world);
       sum += weights_[i] * featureCost(features_[i].kind, merged);
     }
     part[p] = sum;
@@ -114,8 +113,7 @@ int RigProblem::updateWeights(const RigState& state) {
   for (std::size_t i = 0; i < features_.size(); ++i) {
     const auto world = worldClusters(state, static_cast<int>(i));
     if (world.size() < 2) continue;
-    PointCluster merged;
-    for (const auto& w : world) merged += w;
+    const PointCluster merged = mergedCluster(world);
     const double r = std::sqrt(std::max(0.0, featureCost(features_[i].kind, merged)) / merged.N);
     weights_[i] = robustWeight(settings_.robust, r, featureSigma(features_[i]));
     if (weights_[i] < 1.0) ++down;
@@ -263,8 +261,7 @@ ResidualStats RigProblem::residuals(const RigState& state) const {
   for (std::size_t i = 0; i < features_.size(); ++i) {
     const auto world = worldClusters(state, static_cast<int>(i), &idx);
     if (world.size() < 2) continue;
-    PointCluster merged;
-    for (const auto& w : world) merged += w;
+    const PointCluster merged = mergedCluster(world);
     Eigen::SelfAdjointEigenSolver<Mat3> es(merged.scatter());
     const Vec3 m = merged.mean();
     const int nS = features_[i].kind == FeatureKind::kPlane ? 1 : 2;

@@ -28,8 +28,7 @@ std::vector<double> featureThickness(const RigProblem& problem, const RigState& 
   for (std::size_t i = 0; i < problem.features().size(); ++i) {
     const auto world = problem.worldClusters(state, static_cast<int>(i));
     if (world.size() < 2) continue;
-    PointCluster merged;
-    for (const auto& w : world) merged += w;
+    const PointCluster merged = mergedCluster(world);
     out.push_back(std::sqrt(std::max(0.0, featureCost(problem.features()[i].kind, merged)) / merged.N));
   }
   return out;

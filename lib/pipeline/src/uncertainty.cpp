@@ -69,8 +69,7 @@ UncertaintyTerms measureUncertainty(const UncertaintySettings& u, const Features
       for (std::size_t i = 0; i < features.size(); ++i) {
         Vec3 origin = Vec3::Zero();
         const auto world = p0.worldClusters(ref, static_cast<int>(i), nullptr, &origin);
-        PointCluster merged;
-        for (const auto& w : world) merged += w;
+        const PointCluster merged = mergedCluster(world);
         const Vec3 c = origin + (merged.N > 0.0 ? Vec3(merged.v / merged.N) : Vec3::Zero());
         const double a = (std::atan2(c.y(), c.x()) + M_PI) / (2.0 * M_PI);
         sector.push_back(std::min(G - 1, static_cast<int>(a * G)));

@@ -2,6 +2,8 @@
 // of a set of points, which is all the bundle adjustment needs of them (Theorems 1-2).
 #pragma once
 
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "rigcal/core/noise_defaults.h"
@@ -41,6 +43,13 @@ struct PointCluster {
 
   bool empty() const { return N <= 0.0; }
 };
+
+/// Theorem 2 over a feature's clusters: the coordinate of their union (summed in order).
+inline PointCluster mergedCluster(const std::vector<PointCluster>& clusters) {
+  PointCluster merged;
+  for (const auto& c : clusters) merged += c;
+  return merged;
+}
 
 /// Per-point noise model of a lidar (Supplementary II-F): range noise along the ray and angular
 /// noise across it, Sigma_p = s_r^2 u u^T + (r s_a)^2 (I - u u^T), u = p / |p|, r = |p|.
