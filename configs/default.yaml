@@ -218,6 +218,9 @@ initial_guess:
   base_map_voxel_m: 0.1
   # Sweep captures: candidates about the sweep axis every axis_search_step_deg (deg, default 10).
   axis_search_step_deg: 10.0
+  # The circle is not scored when the hand-eye did not slip and every circle candidate at least one
+  # step from it leaves this many times its translation residual ([-], default 3; 0 always scores).
+  axis_search_skip_ratio: 3.0
   # Largest lever arm expected on a rig (m, default 4): longer hand-eye translations are replaced
   # by zero.
   max_rig_extent_m: 4.0

@@ -117,6 +117,7 @@ void expectSame(const InitialGuessSettings& c, const InitialGuessSettings& d) {
   expectSame(c.overlap_icp, d.overlap_icp, "initial_guess.overlap_icp");
   EXPECT_EQ(c.base_map_voxel_m, d.base_map_voxel_m);
   EXPECT_EQ(c.axis_search_step_deg, d.axis_search_step_deg);
+  EXPECT_EQ(c.axis_search_skip_ratio, d.axis_search_skip_ratio);
   EXPECT_EQ(c.max_rig_extent_m, d.max_rig_extent_m);
   EXPECT_EQ(c.max_hand_eye_rotation_rms_deg, d.max_hand_eye_rotation_rms_deg);
   EXPECT_EQ(c.normal_search_step_deg, d.normal_search_step_deg);

@@ -128,7 +128,7 @@ void bindHandEye(MapReader& r, HandEyeSettings& s) {
 }
 
 void bindInitialGuess(MapReader& r, InitialGuessSettings& s) {
-  r.known({"odometry", "hand_eye", "overlap_keyframes", "overlap_icp", "base_map_voxel_m", "axis_search_step_deg",
+  r.known({"odometry", "hand_eye", "overlap_keyframes", "overlap_icp", "base_map_voxel_m", "axis_search_step_deg", "axis_search_skip_ratio",
            "max_rig_extent_m", "max_hand_eye_rotation_rms_deg", "normal_search_step_deg", "normal_search_keyframes",
            "normal_search_cell_deg", "normal_search_candidates", "normal_search_separation_deg",
            "overlap_max_rotation_deg", "overlap_max_translation_m", "static_search_radius_deg",
@@ -140,6 +140,7 @@ void bindInitialGuess(MapReader& r, InitialGuessSettings& s) {
   section(r, "overlap_icp", s.overlap_icp, bindIcp);
   r.number("base_map_voxel_m", s.base_map_voxel_m, 0.0, 1e4, true);
   r.number("axis_search_step_deg", s.axis_search_step_deg, 0.0, 180.0, true);
+  r.number("axis_search_skip_ratio", s.axis_search_skip_ratio, 0.0, 1e6);
   r.number("max_rig_extent_m", s.max_rig_extent_m, 0.0, 1e4, true);
   r.number("max_hand_eye_rotation_rms_deg", s.max_hand_eye_rotation_rms_deg, 0.0, 180.0, true);
   r.number("normal_search_step_deg", s.normal_search_step_deg, 0.0, 180.0, true);
@@ -267,6 +268,7 @@ void dumpCalibrateSections(std::ostringstream& o, const Config& c) {
     << "\n  overlap_icp:\n";
   dumpIcp(o, g.overlap_icp, 4);
   o << "  base_map_voxel_m: " << num(g.base_map_voxel_m) << "\n  axis_search_step_deg: " << num(g.axis_search_step_deg)
+    << "\n  axis_search_skip_ratio: " << num(g.axis_search_skip_ratio)
     << "\n  max_rig_extent_m: " << num(g.max_rig_extent_m)
     << "\n  max_hand_eye_rotation_rms_deg: " << num(g.max_hand_eye_rotation_rms_deg)
     << "\n  normal_search_step_deg: " << num(g.normal_search_step_deg)

@@ -158,15 +158,37 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, c
     steps_B.push_back((odo.T_0_i[i - 1].inverse() * odo.T_0_i[i]).linear());
   }
   const std::optional<Vec3> axis_a = principalAxis(steps_A), axis_b = principalAxis(steps_B);
+  const bool slipped = refined.rotation_rms_deg > s.max_hand_eye_rotation_rms_deg;
   if (axis_a && axis_b) {
-    for (const SE3& X : sweepAxisCandidates(pairs, *axis_a, *axis_b, s)) {
-      candidates.push_back(X);
-      origin.push_back("sweep-axis search");
+    // The rotation-sweep prior: turning X about the sweep axis by phi turns every lidar step
+    // translation t_B by phi, which no single t_X absorbs across the pairs (a residual of about
+    // 2 |t_B| sin(phi / 2)). When every circle candidate at least one step from the hand-eye
+    // result leaves axis_search_skip_ratio times the hand-eye's own translation residual, the
+    // motions fix the rotation about the axis and the overlap scoring of the circle is skipped.
+    const std::vector<SE3> circle = sweepAxisCandidates(pairs, *axis_a, *axis_b, s);
+    double nearest_other_m = HUGE_VAL;
+    for (const SE3& X : circle) {
+      if (rotationDistance(X, refined.X) < s.axis_search_step_deg * kDeg) continue;
+      HandEyeResult r;
+      r.X = X;
+      handEyeResiduals(pairs, &r);
+      nearest_other_m = std::min(nearest_other_m, r.translation_rms_m);
+    }
+    const bool explained = !slipped && s.axis_search_skip_ratio > 0.0 &&
+                           nearest_other_m >= s.axis_search_skip_ratio * refined.translation_rms_m;
+    if (log && explained)
+      log("initial guess " + l.name + ": the hand-eye explains the motions (translation residual " +
+          fmt(refined.translation_rms_m * 1000, 1) + " mm, every sweep-axis rotation at least one step off " +
+          fmt(nearest_other_m * 1000, 1) + " mm): sweep-axis search skipped");
+    if (!explained) {
+      for (const SE3& X : circle) {
+        candidates.push_back(X);
+        origin.push_back("sweep-axis search");
+      }
     }
   }
   // Odometry that slipped leaves a large hand-eye residual: then also the rotations whose normals
   // fit the base map's (translation from zero; the overlap fit's gate reaches the lever arm).
-  const bool slipped = refined.rotation_rms_deg > s.max_hand_eye_rotation_rms_deg;
   if (slipped) {
     const std::vector<Mat3> by_normals = normalRotationCandidates(cap, k, map, s);
     for (const Mat3& R : by_normals) {

@@ -62,6 +62,7 @@ bool InitialGuessSettings::isValid(std::string* why) const {
       .require(base_map_voxel_m > 0.0, "base_map_voxel_m", "> 0", base_map_voxel_m)
       .require(axis_search_step_deg > 0.0 && axis_search_step_deg <= 180.0, "axis_search_step_deg", "in (0, 180]",
                axis_search_step_deg)
+      .require(axis_search_skip_ratio >= 0.0, "axis_search_skip_ratio", ">= 0", axis_search_skip_ratio)
       .require(max_rig_extent_m > 0.0, "max_rig_extent_m", "> 0", max_rig_extent_m)
       .require(max_hand_eye_rotation_rms_deg > 0.0, "max_hand_eye_rotation_rms_deg", "> 0", max_hand_eye_rotation_rms_deg)
       .require(normal_search_step_deg > 0.0, "normal_search_step_deg", "> 0", normal_search_step_deg)

@@ -91,6 +91,10 @@ struct InitialGuessSettings {
   /// Sweep captures: candidates R_a(phi) R_0 about the sweep axis every this many degrees, beside
   /// the hand-eye result, scored against the base map [deg].
   double axis_search_step_deg = 10.0;
+  /// The circle is not scored when the hand-eye did not slip and every circle candidate at least
+  /// one step from the hand-eye result leaves at least this many times the hand-eye's translation
+  /// residual (the motions fix the rotation about the axis); 0 always scores it [-].
+  double axis_search_skip_ratio = 3.0;
   /// The largest lever arm expected on a rig: a candidate's hand-eye translation longer than this
   /// is replaced by zero; half of it is the first gate of the candidates' overlap fit once the
   /// odometry slipped (their translation starts at zero) [m].
