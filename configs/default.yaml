@@ -80,8 +80,11 @@ keyframes:
     # A base scan still with both neighbours is in a stop; a stop has at least min_scans of them
     # (scans, default 3).
     min_scans: 3
-    # Scans integrated per lidar and stop, the middle ones (scans, default 10; 0 = all).
-    max_scans: 10
+    # Scans integrated per lidar and stop, the middle ones (scans, default 1; 0 = all). The
+    # covariance counts every integrated point as independent, which repeated scans from one still
+    # pose are not, so n > 1 makes it about n times too confident; n > 1 is for rosette lidars that
+    # fill their field over time.
+    max_scans: 1
     # motion lidar: voxel of the downsampled base scans that are registered (m, default 0.25).
     voxel_m: 0.25
 

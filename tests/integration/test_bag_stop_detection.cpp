@@ -6,13 +6,15 @@
 // keyframes.stop_detection from the base lidar's own motion (no poses given). Every true stop is
 // found once (each keyframe lies in a distinct still window of ground_truth.yaml, and there is one
 // per window) and every extrinsic meets the sample_data bounds (0.05 deg / 5 mm of the truth, NEES
-// below the 99% chi-square bound). The same recording written as MCAP by the Python `mcap` writer
+// below the 99% chi-square bound). Integrating every still scan of each stop finds the same stops
+// and meets the accuracy bounds. The same recording written as MCAP by the Python `mcap` writer
 // (tests/fixtures/sweep_to_bags.py) calibrates bit for bit like the sweep directory.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -78,41 +80,76 @@ Recording& recording() {
 
 }  // namespace
 
-TEST(StopDetectionCalibrate, FindsEveryStopAndMeetsTheSampleDataBounds) {
-  Recording& r = recording();
-  ASSERT_TRUE(r.error.empty()) << r.error;
-  ASSERT_EQ(r.rc, 0) << slurp((r.dir / "calibrate.log").string());
-  const std::string log = slurp((r.dir / "calibrate.log").string());
-  EXPECT_NE(log.find("stop detection (lidar): 24 stops"), std::string::npos) << log;
+namespace {
 
-  const YAML::Node gt = YAML::LoadFile((r.dir / "ground_truth.yaml").string());
+// Every true stop found once: one keyframe per still window of ground_truth.yaml, inside it.
+void expectEveryStop(const fs::path& dir, const CalibrationResult& res, const std::string& log) {
+  EXPECT_NE(log.find("stop detection (lidar): 24 stops"), std::string::npos) << log;
+  const YAML::Node gt = YAML::LoadFile((dir / "ground_truth.yaml").string());
   std::vector<std::pair<std::int64_t, std::int64_t>> windows;
   for (const auto& s : gt["stops"]) windows.push_back({s["still_from_ns"].as<std::int64_t>(), s["still_to_ns"].as<std::int64_t>()});
   ASSERT_EQ(windows.size(), 24u);
   // The recording holds the moving scans too: many more scans than stops.
   EXPECT_GT(gt["lidars"]["top"]["scans"].as<int>(), 200);
-
-  const CalibrationResult res = io::readResults((r.dir / "out" / "results.yaml").string());
-  EXPECT_EQ(res.status, CalibrationStatus::kOk);
   ASSERT_EQ(res.keyframe_stamps_ns.size(), windows.size());
   for (std::size_t j = 0; j < windows.size(); ++j) {
     EXPECT_GE(res.keyframe_stamps_ns[j], windows[j].first) << "keyframe " << j;
     EXPECT_LT(res.keyframe_stamps_ns[j], windows[j].second) << "keyframe " << j;
   }
+}
 
-  const auto truth = sim::readGroundTruthExtrinsics((r.dir / "ground_truth.yaml").string());
+// The sample_data bounds (test_calibrate_sample.cpp): 0.05 deg / 5 mm of the truth and, with
+// check_nees, NEES below the 99% chi-square bound of the reported covariance.
+void expectSampleBounds(const fs::path& dir, const CalibrationResult& res, bool check_nees) {
+  EXPECT_EQ(res.status, CalibrationStatus::kOk);
+  const auto truth = sim::readGroundTruthExtrinsics((dir / "ground_truth.yaml").string());
   for (const auto& l : res.lidars) {
     if (l.name == res.base_lidar) continue;
     const SE3& T = truth.at(l.name);
     const double rot_deg = rotationDistance(l.T_base_lidar, T) * 180.0 / M_PI;
     const double trans_m = translationDistance(l.T_base_lidar, T);
-    const Vec6 d = boxminus(T, l.T_base_lidar);
+    const Vec6 d = boxminus(T, l.T_base_lidar);  // T_true = T_est [+] d
     const double nees = d.dot(l.covariance.ldlt().solve(d));
     std::printf("%-6s error %.4f deg %.2f mm, NEES %.2f\n", l.name.c_str(), rot_deg, trans_m * 1e3, nees);
     EXPECT_LT(rot_deg, 0.05) << l.name;
     EXPECT_LT(trans_m, 0.005) << l.name;
-    EXPECT_LT(nees, kChi2_99_6dof) << l.name;
+    if (check_nees) {
+      EXPECT_LT(nees, kChi2_99_6dof) << l.name;
+    }
   }
+}
+
+}  // namespace
+
+TEST(StopDetectionCalibrate, FindsEveryStopAndMeetsTheSampleDataBounds) {
+  Recording& r = recording();
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  ASSERT_EQ(r.rc, 0) << slurp((r.dir / "calibrate.log").string());
+  const CalibrationResult res = io::readResults((r.dir / "out" / "results.yaml").string());
+  expectEveryStop(r.dir, res, slurp((r.dir / "calibrate.log").string()));
+  expectSampleBounds(r.dir, res, true);
+}
+
+// Integrating every still scan of a stop (max_scans: 0): the same stops and the accuracy bounds;
+// the NEES is printed, not bounded (the covariance counts repeated scans of one pose as
+// independent; docs/input-formats.md "Stop detection").
+TEST(StopDetectionCalibrate, IntegratingEveryStillScanMeetsTheAccuracyBounds) {
+  Recording& r = recording();
+  ASSERT_TRUE(r.error.empty()) << r.error;
+  std::string config = slurp((r.dir / "config.yaml").string());
+  const std::string key = "stop_detection: {enabled: true}";
+  const auto at = config.find(key);
+  ASSERT_NE(at, std::string::npos) << config;
+  config.replace(at, key.size(), "stop_detection: {enabled: true, max_scans: 0}");
+  const fs::path cfg = r.dir / "config_all.yaml";
+  std::ofstream(cfg) << config;
+  const std::string log = (r.dir / "all.log").string();
+  ASSERT_EQ(run("calibrate --config " + cfg.string() + " --threads 2 --out " + (r.dir / "out_all").string(), log), 0)
+      << slurp(log);
+  const CalibrationResult res = io::readResults((r.dir / "out_all" / "results.yaml").string());
+  expectEveryStop(r.dir, res, slurp(log));
+  EXPECT_NE(slurp(log).find("top 4-9"), std::string::npos) << slurp(log);  // 4 still scans, the last stop 9
+  expectSampleBounds(r.dir, res, false);
 }
 
 TEST(StopDetectionCalibrate, TheRecordingAsMcapCalibratesLikeTheSweepDirectory) {

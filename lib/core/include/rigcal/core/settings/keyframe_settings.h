@@ -27,7 +27,11 @@ struct StopDetectionSettings {
   /// least min_scans such scans [scans].
   int min_scans = 3;
   /// Integrate at most this many scans per lidar and stop, the middle ones (0 = all) [scans].
-  int max_scans = 10;
+  /// 1: the middle still scan only. The covariance counts every integrated point as an
+  /// independent measurement, which repeated scans of one still pose are not (the same beams see
+  /// the same surface spots), so integrating n scans makes it about n times too confident; more
+  /// than 1 is for patterns that fill their field over time (rosettes).
+  int max_scans = 1;
   /// kLidar: the base scans are downsampled to this voxel before registration [m].
   double voxel_m = 0.25;
   /// True when every field is in range; else false with the field and the value in *why.
