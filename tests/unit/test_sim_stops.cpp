@@ -82,3 +82,59 @@ TEST(SimStops, SelectLidarsRebasesAndExcludes) {
   EXPECT_TRUE(selectLidars(rig, "", {"lidar9"}, &error).lidars.empty());
   EXPECT_EQ(selectLidars(rig, "", {}).base_lidar, "mid_center");
 }
+
+TEST(SimStops, RecordedBetweenStopsScansWhileTheTurntableMoves) {
+  SimulationSettings s;
+  std::string why;
+  s.rig = selectLidars(builtinRig("car-roof-4"), "", {"left", "right"}, &why);
+  s.sweep.stops = 3;
+  s.sweep.sweep_angle_deg = 45.0;
+  s.sweep.wobble_deg = 1.0;
+  s.sweep.record_between_stops = true;
+  s.sweep.stop_interval_s = 1.0;
+  s.sweep.move_s = 0.4;
+  s.seed = 4;
+  s.num_threads = 2;
+  const SimulationResult r = simulate(s);
+  ASSERT_TRUE(r.ok) << r.message;
+  // Back-to-back scans over the whole 3 s, not one per stop.
+  for (const SimulatedLidar& l : r.lidars) {
+    // Every scan that ends within the 3 s: from the lidar's clock offset, 0.1 s apart.
+    EXPECT_EQ(l.scans.size(), static_cast<std::size_t>(std::floor((3.0 - l.clock_offset_s) / 0.1 + 1e-9))) << l.name;
+    for (const Scan& scan : l.scans) EXPECT_TRUE(scan.hasTime()) << l.name;
+  }
+  ASSERT_EQ(r.stop_windows_ns.size(), 3u);
+  ASSERT_EQ(r.keyframe_stamps_ns.size(), 3u);
+  const Trajectory& tr = r.trajectory;
+  for (int k = 0; k < 3; ++k) {
+    const auto [from, to] = r.stop_windows_ns[static_cast<std::size_t>(k)];
+    EXPECT_EQ(from, tr.stampNs(k * 1.0));
+    EXPECT_EQ(to, tr.stampNs(k * 1.0 + (k < 2 ? 0.6 : 1.0)));
+    // Still over the window, at the stop's yaw; the keyframe inside it.
+    const SE3 T0 = r.T_W_B(from), T1 = r.T_W_B(to), Tm = r.T_W_B((from + to) / 2);
+    EXPECT_LT(rotationDistance(T0, T1), 1e-12) << k;
+    EXPECT_LT(translationDistance(T0, Tm), 1e-12) << k;
+    EXPECT_GE(r.keyframe_stamps_ns[static_cast<std::size_t>(k)], from);
+    EXPECT_LE(r.keyframe_stamps_ns[static_cast<std::size_t>(k)] + 100'000'000, to);
+    if (k > 0) {
+      // The step between stops is the stop yaw difference; half way through the move the rig is
+      // half way (cosine profile: w(0.5) = 0.5) in yaw.
+      const SE3 prev = r.T_W_B(r.stop_windows_ns[static_cast<std::size_t>(k - 1)].first);
+      const double step = rotationDistance(prev, T0) / kDeg;
+      EXPECT_NEAR(step, 15.0, 0.5) << k;  // yaw 15 deg plus the wobble change
+      const SE3 half = r.T_W_B(tr.stampNs((k - 1) * 1.0 + 0.6 + 0.2));
+      EXPECT_GT(rotationDistance(prev, half) / kDeg, 0.3 * step) << k;
+      EXPECT_LT(rotationDistance(prev, half) / kDeg, 0.7 * step) << k;
+    }
+  }
+  // Off by default: the jumping stop-and-go, one scan per stop.
+  SimulationSettings j = s;
+  j.sweep.record_between_stops = false;
+  const SimulationResult rj = simulate(j);
+  ASSERT_TRUE(rj.ok);
+  EXPECT_EQ(rj.lidars[0].scans.size(), 3u);
+  EXPECT_TRUE(rj.stop_windows_ns.empty());
+  // move_s must fit in the stop interval.
+  s.sweep.move_s = 1.0;
+  EXPECT_FALSE(simulate(s).ok);
+}
