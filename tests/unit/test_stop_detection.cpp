@@ -6,6 +6,7 @@
 // fails.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -145,7 +146,10 @@ TEST(StopDetection, FromTheBaseLidarOnARecordedStopAndGoSweep) {
   const Capture c = captureOf(sim, false);
   StopDetectionSettings sd;
   sd.enabled = true;
+  const auto t0 = std::chrono::steady_clock::now();
   const StopDetection d = detectStops(c, sd, 2);
+  std::printf("lidar stop detection: %zu base scans in %.2f s (2 threads)\n", c.lidars[0].scans.size(),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   EXPECT_EQ(d.motion, "lidar");
   EXPECT_EQ(d.failed_registrations, 0u);
   double still_max = 0.0, moving_min = 1e9;
