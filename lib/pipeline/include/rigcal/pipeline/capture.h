@@ -36,7 +36,9 @@ struct KeyframedCapture {
   std::vector<std::string> warnings;
 };
 
-/// Keyframes and the initial trajectory of a capture; its scans move into the result. Throws
+/// Keyframes and the initial trajectory of a capture; its scans move into the result. With
+/// settings.keyframes.stop_detection.enabled the stops are detected and integrated first
+/// (stop_detection.h) and every stop is a keyframe. Throws
 /// rigcal::Error (kData) naming the lidar or the poses' source, and kInterrupted when
 /// settings.cancelled returns true (polled between steps).
 KeyframedCapture keyframeCapture(Capture capture, const CalibrateSettings& settings, const LogFn& log = {});
