@@ -45,7 +45,9 @@ struct KeyframedCapture {
 
 /// Keyframes and the initial trajectory of a capture; its scans move into the result, timed scans
 /// of a continuous recording deskewed to their keyframe's pose (docs/initial-guess.md "Deskew for
-/// the BA"; `auto` lidars keep their times for redeskew). Throws
+/// the BA"; `auto` lidars keep their times for redeskew). With
+/// settings.keyframes.stop_detection.enabled the stops are detected and integrated first
+/// (stop_detection.h) and every stop is a keyframe. Throws
 /// rigcal::Error (kData) naming the lidar or the poses' source, and kInterrupted when
 /// settings.cancelled returns true (polled between steps).
 KeyframedCapture keyframeCapture(Capture capture, const CalibrateSettings& settings, const LogFn& log = {});
