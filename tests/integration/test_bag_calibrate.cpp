@@ -20,24 +20,6 @@ using rigcal::test::slurp;
 
 namespace {
 
-// results.yaml without the lines that differ by run: quality.runtime_s and details.config.{config,data}.
-std::string comparable(const std::string& results) {
-  std::istringstream in(results);
-  std::string line, out;
-  bool runtime = false;
-  while (std::getline(in, line)) {
-    if (line == "  runtime_s:") {
-      runtime = true;
-      continue;
-    }
-    if (runtime && line.rfind("    ", 0) == 0) continue;
-    runtime = false;
-    if (line.rfind("    config: ", 0) == 0 || line.rfind("    data: ", 0) == 0) continue;
-    out += line + "\n";
-  }
-  return out;
-}
-
 struct BagCapture {
   fs::path dir;
   std::string error;
@@ -63,7 +45,7 @@ struct BagCapture {
     if (run("calibrate --config " + capture + "/config.yaml --threads 2 --quiet --out " + (dir / "sweep_out").string(),
             (dir / "sweep.log").string()) != 0)
       error = "calibrate on the sweep directory failed:\n" + slurp((dir / "sweep.log").string());
-    reference = comparable(slurp((dir / "sweep_out" / "results.yaml").string()));
+    reference = rigcal::test::comparableResults(slurp((dir / "sweep_out" / "results.yaml").string()));
   }
   ~BagCapture() { fs::remove_all(dir); }
 };
@@ -85,7 +67,7 @@ TEST(BagCalibrate, EveryContainerCalibratesBitForBitLikeTheSweepDirectory) {
     const std::string log = (c.dir / ("calibrate_" + name + ".log")).string();
     ASSERT_EQ(run("calibrate --config " + (c.dir / ("config_" + name + ".yaml")).string() + " --threads 2 --out " +
                       out.string(), log), 0) << name << "\n" << slurp(log);
-    EXPECT_EQ(comparable(slurp((out / "results.yaml").string())), c.reference) << name;
+    EXPECT_EQ(rigcal::test::comparableResults(slurp((out / "results.yaml").string())), c.reference) << name;
   }
 }
 
@@ -108,7 +90,7 @@ TEST(BagCalibrate, ExtractWritesTheSweepThatCalibratesTheSame) {
   std::ofstream(cfg) << text;
   const fs::path out = c.dir / "out_extracted";
   ASSERT_EQ(run("calibrate --config " + cfg.string() + " --threads 2 --quiet --out " + out.string(), log), 0) << slurp(log);
-  EXPECT_EQ(comparable(slurp((out / "results.yaml").string())), c.reference);
+  EXPECT_EQ(rigcal::test::comparableResults(slurp((out / "results.yaml").string())), c.reference);
 }
 
 TEST(BagCalibrate, MissingTopicIsANamedErrorBeforeAnythingIsWritten) {

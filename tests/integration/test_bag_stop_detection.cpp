@@ -32,24 +32,6 @@ namespace {
 
 constexpr double kChi2_99_6dof = 16.812;
 
-// results.yaml without the lines that differ by run: quality.runtime_s and details.config.{config,data}.
-std::string comparable(const std::string& results) {
-  std::istringstream in(results);
-  std::string line, out;
-  bool runtime = false;
-  while (std::getline(in, line)) {
-    if (line == "  runtime_s:") {
-      runtime = true;
-      continue;
-    }
-    if (runtime && line.rfind("    ", 0) == 0) continue;
-    runtime = false;
-    if (line.rfind("    config: ", 0) == 0 || line.rfind("    data: ", 0) == 0) continue;
-    out += line + "\n";
-  }
-  return out;
-}
-
 struct Recording {
   fs::path dir;
   std::string error;
@@ -168,5 +150,6 @@ TEST(StopDetectionCalibrate, TheRecordingAsMcapCalibratesLikeTheSweepDirectory) 
             0)
       << slurp((r.dir / "mcap.log").string());
   EXPECT_NE(slurp((r.dir / "mcap.log").string()).find("stop detection (lidar): 24 stops"), std::string::npos);
-  EXPECT_EQ(comparable(slurp((out / "results.yaml").string())), comparable(slurp((r.dir / "out" / "results.yaml").string())));
+  EXPECT_EQ(rigcal::test::comparableResults(slurp((out / "results.yaml").string())),
+            rigcal::test::comparableResults(slurp((r.dir / "out" / "results.yaml").string())));
 }

@@ -51,7 +51,7 @@ void monteCarlo(const std::string& rig) {
                              dir.string() + ".log");
     ASSERT_TRUE(rc == 0 || rc == 3) << "seed " << seed << ": exit " << rc;
     const CalibrationResult res = io::readResults((dir / "out" / "results.yaml").string());
-    const auto truth = io::readGroundTruthExtrinsics((dir / "ground_truth.yaml").string());
+    const auto truth = sim::readGroundTruthExtrinsics((dir / "ground_truth.yaml").string());
     for (const LidarResult& l : res.lidars) {
       if (l.name == res.base_lidar) continue;
       const Vec6 d = boxminus(truth.at(l.name), l.T_base_lidar);

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
 
 namespace rigcal::test {
@@ -59,5 +60,24 @@ struct TempDir {
   TempDir(const TempDir&) = delete;
   TempDir& operator=(const TempDir&) = delete;
 };
+
+/// results.yaml without the lines that differ by run: quality.runtime_s and
+/// details.config.{config,data}; two runs on the same capture must agree on the rest to the byte.
+inline std::string comparableResults(const std::string& results) {
+  std::istringstream in(results);
+  std::string line, out;
+  bool runtime = false;
+  while (std::getline(in, line)) {
+    if (line == "  runtime_s:") {
+      runtime = true;
+      continue;
+    }
+    if (runtime && line.rfind("    ", 0) == 0) continue;
+    runtime = false;
+    if (line.rfind("    config: ", 0) == 0 || line.rfind("    data: ", 0) == 0) continue;
+    out += line + "\n";
+  }
+  return out;
+}
 
 }  // namespace rigcal::test

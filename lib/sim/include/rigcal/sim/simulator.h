@@ -29,7 +29,7 @@ struct NoiseSettings {
 
 struct SimulationSettings {
   SceneSettings scene;
-  Rig rig;                     ///< e.g. builtinRig("car-roof-4") or io::loadRigFile(...)
+  Rig rig;                     ///< e.g. builtinRig("car-roof-4") or sim::loadRigFile(...)
   SweepSettings sweep;
   NoiseSettings noise;
   ErrorSettings errors;        ///< error sources beyond the point noise (all off by default)
