@@ -17,7 +17,8 @@ inline constexpr const char* kSigmaNote =
     "1-sigma from the reported covariance, every base pose marginalised: the covering of the point-noise "
     "forms (Laplace, BALM2 eq. 52 sandwich, empirical sandwich) and of the terms measured on the capture "
     "(keyframe jackknife, association spread), plus the consider term of the sensors' common intrinsic "
-    "errors; each lidar's section names the term that limits it";
+    "errors; each lidar's section names the term that limits it. The observable column and the status "
+    "judge the covering without the consider term: what the capture itself determines";
 
 /// The numbers of one extrinsic as the report shows them.
 struct TransformView {

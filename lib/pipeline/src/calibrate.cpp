@@ -221,6 +221,9 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
   // The terms measured on the capture (pipeline/uncertainty.h): re-solutions from the solution.
   const auto t_unc = Clock::now();
   const Eigen::MatrixXd point_noise = cov.covariance;
+  // The covering of the terms measured on the capture; the reported covariance adds the consider
+  // term of the sensors' intrinsics to it.
+  Eigen::MatrixXd covered = point_noise;
   UncertaintyTerms terms;
   if (settings.uncertainty.enabled && cov.covariance.rows() > 0) {
     StageSettings stage = schedule.stage;
@@ -245,6 +248,7 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
     terms = measureUncertainty(settings.uncertainty, final_features, state, M, K, stage, finest.root_voxel_size_m,
                                variant, cov.index, cov.covariance.rows());
     cov.covariance = coveringOf(point_noise, {terms.jackknife, terms.association});
+    covered = cov.covariance;
     if (terms.consider.rows() == cov.covariance.rows()) cov.covariance += terms.consider;
     if (log)
       log("uncertainty: " + std::to_string(terms.solves) + " warm-started re-solves and " +
@@ -284,14 +288,19 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
       if (terms.jackknife.rows() > 0) lr.covariance_jackknife = marginalBlock(terms.jackknife, cov.index[k]);
       if (terms.association.rows() > 0) lr.covariance_association = marginalBlock(terms.association, cov.index[k]);
       if (terms.consider.rows() > 0) lr.covariance_consider = marginalBlock(terms.consider, cov.index[k]);
+      const double limit_rad = settings.covariance.max_stddev_rotation_deg * M_PI / 180.0;
+      const double limit_m = settings.covariance.max_stddev_translation_m;
       lr.limited_by = dominantTerm(lr.covariance_point_noise, lr.covariance_association, lr.covariance_jackknife,
-                                   lr.covariance_consider, settings.covariance.max_stddev_rotation_deg * M_PI / 180.0,
-                                   settings.covariance.max_stddev_translation_m);
-      lr.observability = analyseObservability(lr.covariance, settings.covariance);
+                                   lr.covariance_consider, limit_rad, limit_m);
+      // The status judges what the capture determines: the covering of its own terms. The sensors'
+      // common intrinsic errors (the consider term), which no capture of this kind observes, are
+      // in the reported covariance and in limited_by, not in the status.
+      lr.observability = analyseObservability(marginalBlock(covered, cov.index[k]), settings.covariance);
       if (!lr.observability.ok) {
         degenerate = true;
-        result.warnings.push_back("lidar " + lr.name + ": " + lr.observability.description +
-                                  (lr.limited_by.empty() ? "" : " (limited by " + lr.limited_by + ")"));
+        const std::string by = dominantTerm(lr.covariance_point_noise, lr.covariance_association,
+                                            lr.covariance_jackknife, Mat6::Zero(), limit_rad, limit_m);
+        result.warnings.push_back("lidar " + lr.name + ": " + lr.observability.description + " (limited by " + by + ")");
       }
     } else {
       lr.observability.description = "base lidar (defines the frame)";
