@@ -2,10 +2,9 @@
 // rigcal calibrate on a continuous sweep (the rig turns while every lidar scans): car-roof-4 in the
 // room, `--mode continuous` (180 scans per lidar, everything else default), initial extrinsics
 // 3 deg / 0.1 m off. Through the real binary: status ok, exit 0, every extrinsic within the
-// sample_data bounds of 0.05 deg / 5 mm of the truth. NEES is printed, not asserted: on this
-// capture (33 keyframes of dense continuous scans) the reported covariance is smaller than the
-// error (measured NEES 11 / 22 / 29 for left / right / rear at errors of 0.004-0.011 deg and
-// 0.2-0.9 mm), a gap of the covariance, not of the estimate.
+// sample_data bounds of 0.05 deg / 5 mm of the truth and NEES below the 99 % bound (with the
+// point-noise covariance alone the NEES of this capture was 11 / 22 / 29 for left / right / rear:
+// the measured terms of the reported covariance cover what the dense continuous scans share).
 // The initial trajectory registers only about one scan per keyframe spacing (keyframe-only), the
 // timed scans are deskewed for the BA and redone through the estimate; the log says both. The end
 // to end time is printed (the target is 60 s on two cores; not asserted, the machine is shared).
@@ -61,5 +60,6 @@ TEST(CalibrateContinuous, KeyframeOnlyTrajectoryAndDeskewMeetTheSampleBounds) {
     const double nees = d.dot(l.covariance.ldlt().solve(d));
     std::printf("%-6s error %.4f deg %.2f mm, NEES %.2f (99%% bound %.1f)\n", l.name.c_str(), rot_deg, trans_m * 1e3,
                 nees, kChi2_99_6dof);
+    EXPECT_LT(nees, kChi2_99_6dof) << l.name;
   }
 }
