@@ -205,10 +205,9 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
   const ResidualStats res_after = problem.residuals(state);
   result.thickness_after_m = featureThickness(problem, state);
   result.cost_final = problem.cost(state);
-  // Reported: the Laplace form 2 sigma^2 H^-1. The sandwich form (eq. 52, point noise only) is
-  // consistent in Monte Carlo (tests/slow/test_rig_nees.cpp) but on the sample sweep it is
-  // 4-7x too small (NEES 35-45 vs the 99% bound 16.8): there the error is dominated by the
-  // association (voxel cuts, trimming), not by point noise. It is kept alongside, not reported.
+  // Reported (docs/algorithms.md "Reported covariance"): the covering of the point-noise forms
+  // (Laplace, eq. 52 sandwich, empirical sandwich) and of the terms measured below, plus the
+  // consider term.
   ExtrinsicCovariance cov = extrinsicCovariance(problem, state, settings.covariance);
   // The re-check every stage relies on: does this association, with every lidar, hold each pose?
   const TrajectoryCheck trajectory = checkTrajectory(problem, state, cap.keyframe_stamps_ns, settings.trajectory_check);

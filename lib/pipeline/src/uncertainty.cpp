@@ -22,16 +22,20 @@ RigProblemSettings problemSettings(const StageSettings& stage) {
   return ps;
 }
 
-// One Gauss-Newton step of the problem from the state, with the LM's smallest diagonal damping so
-// that a direction the data does not constrain stays put.
+// The LM's smallest diagonal damping, so that a direction the data does not constrain stays put.
+void addSmallestDamping(Eigen::MatrixXd* H) {
+  const double floor = 1e-9 * std::max(H->diagonal().cwiseAbs().maxCoeff(), 1e-300);
+  H->diagonal() += (1e-6 * H->diagonal().cwiseAbs()).cwiseMax(floor);
+}
+
+// One damped Gauss-Newton step of the problem from the state.
 Eigen::VectorXd newtonStep(RigProblem& problem, const RigState& state) {
   problem.updateWeights(state);
   double cost = 0.0;
   Eigen::VectorXd g;
   Eigen::MatrixXd H;
   problem.linearize(state, &cost, &g, &H);
-  const double floor = 1e-9 * std::max(H.diagonal().cwiseAbs().maxCoeff(), 1e-300);
-  H.diagonal() += (1e-6 * H.diagonal().cwiseAbs()).cwiseMax(floor);
+  addSmallestDamping(&H);
   return -H.ldlt().solve(g);
 }
 
@@ -139,11 +143,8 @@ UncertaintyTerms measureUncertainty(const UncertaintySettings& u, const Features
     Eigen::VectorXd g0;
     Eigen::MatrixXd H;
     p0.linearize(ref, &cost, &g0, &H);
-    // A directions the data does not constrain stays put: the LM's smallest diagonal damping.
-    Eigen::MatrixXd A = H;
-    const double floor = 1e-9 * std::max(H.diagonal().cwiseAbs().maxCoeff(), 1e-300);
-    A.diagonal() += (1e-6 * H.diagonal().cwiseAbs()).cwiseMax(floor);
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
+    addSmallestDamping(&H);
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(H);
     std::vector<IntrinsicError> errors;
     constexpr double kDeg = M_PI / 180.0;
     if (u.consider_range_offset_m > 0.0) errors.push_back({u.consider_range_offset_m, 0.0, 0.0, 0.0});
