@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "rigcal/pipeline/capture.h"
 #include "rigcal/pipeline/deskew.h"
 #include "rigcal/pipeline/keyframes.h"
 
@@ -144,6 +145,34 @@ TEST(Keyframes, AssignScansByOwnStampWithInterpolatedBasePose) {
   }
   // A tight window leaves scans unassigned instead of joining them far from their keyframe.
   EXPECT_GT(assignScans(kf, track, other, 50 * kMs).unassigned.size(), 1u);
+}
+
+// A static capture (one synchronised frame per lidar, as OpenCalib's scenes): every lidar's frame
+// joins the one keyframe, with its points as read.
+TEST(Keyframes, StaticCaptureKeepsEveryLidarsFrame) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-5.0f, 5.0f);
+  Capture capture;
+  capture.mode = CaptureMode::kStatic;
+  for (const char* name : {"top", "left", "right"}) {
+    LidarRecording l;
+    l.name = name;
+    l.initial_extrinsic = SE3::Identity();
+    Scan scan;
+    scan.stamp_ns = 1'000'000'000;
+    scan.points = Eigen::Matrix3Xf::NullaryExpr(3, 500, [&] { return u(rng); });
+    l.scans.push_back(scan);
+    capture.lidars.push_back(l);
+  }
+  const Capture read = capture;
+  const KeyframedCapture k = keyframeCapture(std::move(capture), CalibrateSettings{});
+  ASSERT_EQ(k.keyframe_stamps_ns.size(), 1u);
+  ASSERT_EQ(k.lidars.size(), 3u);
+  for (std::size_t i = 0; i < k.lidars.size(); ++i) {
+    ASSERT_EQ(k.lidars[i].scans.size(), 1u) << read.lidars[i].name;
+    EXPECT_EQ(k.lidars[i].keyframe.front(), 0);
+    EXPECT_TRUE(k.lidars[i].scans.front().points == read.lidars[i].scans.front().points) << read.lidars[i].name;
+  }
 }
 
 TEST(Deskew, MovesEveryPointToTheReferencePose) {

@@ -186,8 +186,10 @@ KeyframedCapture keyframeCapture(Capture capture, const CalibrateSettings& setti
   // Scans move into the capture on their last use (memory: a copy of every scan doubled the peak).
   std::vector<int> base_uses(base.size(), 0);
   for (const auto& kf : keyframes) ++base_uses[kf.base_scan];
-  // Static captures have no motion to undo: an empty track leaves every scan as read.
-  const PoseTrack track = capture.mode == CaptureMode::kStatic ? PoseTrack() : PoseTrack(base_stamps, base_poses);
+  // The base poses at every base stamp place the other lidars' scans; static captures have no
+  // motion to undo, so their deskew track is empty and leaves every scan as read.
+  const PoseTrack base_track(base_stamps, base_poses);
+  const PoseTrack track = capture.mode == CaptureMode::kStatic ? PoseTrack() : base_track;
   Deskewed deskewed;
   for (const auto& kf : keyframes) {
     cap.keyframe_stamps_ns.push_back(kf.stamp_ns);
@@ -205,7 +207,7 @@ KeyframedCapture keyframeCapture(Capture capture, const CalibrateSettings& setti
   for (std::size_t k = 1; k < all.size(); ++k) {
     std::vector<std::int64_t> stamps;
     for (const auto& s : all[k]) stamps.push_back(s.stamp_ns);
-    const AssignmentResult a = assignScans(keyframes, track, stamps, max_dt, max_dt);
+    const AssignmentResult a = assignScans(keyframes, base_track, stamps, max_dt, max_dt);
     std::map<std::size_t, ScanAssignment> best;  // keyframe -> nearest scan
     for (const auto& s : a.assigned) {
       auto it = best.find(s.keyframe);
