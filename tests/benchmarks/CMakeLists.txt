@@ -8,3 +8,7 @@ foreach(src ${_benches})
     RIGCAL_SHARED_DATA_DIR="${RIGCAL_SHARED_DATA_DIR}")
   rigcal_warnings(${name})
 endforeach()
+# The k-d tree benchmark's baseline is PCL's KdTreeFLANN itself.
+target_link_libraries(bench_nearest_neighbors PRIVATE ${PCL_LIBRARIES})
+target_include_directories(bench_nearest_neighbors SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(bench_nearest_neighbors PRIVATE ${PCL_DEFINITIONS})

@@ -54,6 +54,19 @@ TEST(IcpNearestNeighbors, MatchesBruteForce) {
     EXPECT_NEAR(static_cast<double>(rad.size()), static_cast<double>(inside), 1.0);
     for (const Neighbor& nb : rad) EXPECT_LE(nb.squared_distance, r * r * (1 + 1e-5));
     EXPECT_EQ(tree.nearest(x, 1e-9).index, -1);
+    // A gated nearest is the unbounded nearest when that lies within the gate, else none; also
+    // at a gate of exactly the nearest distance and just below it.
+    const Neighbor free = tree.knn(x, 1).front();
+    const double d = std::sqrt(free.squared_distance);
+    for (const double gate : {0.01, 0.05, 0.2, 1.0, d, std::nextafter(d, 0.0), std::nextafter(d, 1.0)}) {
+      const Neighbor gated = tree.nearest(x, gate);
+      if (free.squared_distance <= gate * gate) {
+        EXPECT_EQ(gated.index, free.index) << gate;
+        EXPECT_EQ(gated.squared_distance, free.squared_distance) << gate;
+      } else {
+        EXPECT_EQ(gated.index, -1) << gate;
+      }
+    }
   }
   const NearestNeighbors empty{Eigen::Matrix3Xf(3, 0)};
   EXPECT_TRUE(empty.knn(Eigen::Vector3d::Zero(), 3).empty());

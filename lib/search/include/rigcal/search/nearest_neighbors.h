@@ -1,6 +1,6 @@
-// Nearest-neighbour queries over a fixed 3-D point set: a k-d tree (PCL's KdTreeFLANN behind a
-// pimpl, so no PCL type reaches this header). Build once, query many times; queries are const and
-// may run concurrently from several threads.
+// Nearest-neighbour queries over a fixed 3-D point set: a k-d tree (FLANN's, which PCL ships,
+// behind a pimpl, so no FLANN or PCL type reaches this header). Build once, query many times;
+// queries are const and may run concurrently from several threads.
 #pragma once
 
 #include <Eigen/Core>
@@ -33,6 +33,8 @@ class NearestNeighbors {
   /// The k nearest points, closest first (fewer when the set is smaller).
   std::vector<Neighbor> knn(const Eigen::Vector3d& query, int k) const;
   /// The closest point, or index -1 when the set is empty or nothing lies within max_distance [m].
+  /// A finite max_distance bounds the search (branches beyond it are never visited), so a gated
+  /// query costs far less than an unbounded one when the query is far from the set.
   Neighbor nearest(const Eigen::Vector3d& query,
                    double max_distance = std::numeric_limits<double>::infinity()) const;
   /// All points within `radius` [m], closest first; at most max_results when > 0.
