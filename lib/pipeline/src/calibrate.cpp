@@ -105,7 +105,7 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
   vs.noise_models.clear();
   // Initial extrinsics: the config's, or automatic (`auto`, static captures; initial_guess.h).
   const auto t_initial = Clock::now();
-  initial.T_B_L = initialExtrinsics(cap, settings.initial_guess, log);
+  initial.T_B_L = initialExtrinsics(cap, settings.initial_guess, log, nullptr, settings.num_threads);
   redeskew(&run.capture, initial.T_B_L, 0.0, 0.0);  // timed scans of `auto` lidars (capture.h)
   result.runtime.push_back({"initial extrinsics", since(t_initial)});
   throwIfCancelled(settings.cancelled, "after the initial extrinsics");

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rigcal/core/parallel.h"
 #include "rigcal/pipeline/icp.h"
 
 namespace rigcal {
@@ -97,43 +98,88 @@ class DirectionDensity {
   std::vector<float> density_;
 };
 
+// fn(i) for every i in [0, n) on num_threads threads; fn writes only to slot i, so the results
+// do not depend on the thread count.
+template <class Fn>
+void forEachIndex(std::size_t n, int num_threads, Fn&& fn) {
+  constexpr int kPartsPerThread = 8;  // load balance: candidates differ in cost
+  const int parts = std::max(1, std::min(static_cast<int>(n), std::max(1, num_threads) * kPartsPerThread));
+  parallelRanges(static_cast<int>(n), parts, num_threads, [&](int, int b, int e) {
+    for (int i = b; i < e; ++i) fn(static_cast<std::size_t>(i));
+  });
+}
+
+// The rotations Exp(v) R0 (Exp(v) without R0) for v on a cubic grid of `step` [rad] inside the
+// ball of `radius` [rad], each with its score(R) (scored in parallel), best first (stable: grid
+// order on ties).
+template <class Score>
+std::vector<std::pair<double, Mat3>> scoredGrid(double step, double radius, const std::optional<Mat3>& R0,
+                                                int num_threads, Score&& score) {
+  std::vector<std::pair<double, Mat3>> scored;
+  const int n = static_cast<int>(std::floor(radius / step));
+  for (int a = -n; a <= n; ++a)
+    for (int b = -n; b <= n; ++b)
+      for (int c = -n; c <= n; ++c) {
+        const Vec3 v = Vec3(a, b, c) * step;
+        if (v.norm() > radius + kBallTolerance) continue;
+        scored.push_back({0.0, R0 ? Mat3(expSO3(v) * *R0) : expSO3(v)});
+      }
+  forEachIndex(scored.size(), num_threads, [&](std::size_t i) { scored[i].first = score(scored[i].second); });
+  std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  return scored;
+}
+
+// The best `count` rotations of a best-first list at least `separation` [rad] apart.
+std::vector<Mat3> separatedBest(const std::vector<std::pair<double, Mat3>>& scored, int count, double separation) {
+  std::vector<Mat3> out;
+  for (const auto& c : scored) {
+    if (static_cast<int>(out.size()) >= count) break;
+    bool far = true;
+    for (const Mat3& R : out) far = far && Eigen::AngleAxisd(R.transpose() * c.second).angle() >= separation;
+    if (far) out.push_back(c.second);
+  }
+  return out;
+}
+
 }  // namespace
 
 SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedScans& scans, const BaseMap& map,
                               const InitialGuessSettings& s, std::optional<std::size_t> always,
-                              double coarse_gate_m, double fine_share_margin) {
-  struct Scored {
+                              double coarse_gate_m, double fine_share_margin, int num_threads) {
+  // Every fit is independent: each stage fits its candidates in parallel, then picks in order.
+  struct Fit {
     OverlapResult fit;
     std::size_t index;
   };
-  std::vector<Scored> scored;
-  for (std::size_t c = 0; c < candidates.size(); ++c)
-    scored.push_back({overlapFit(scans.coarse, scans.poses, map, candidates[c], s.static_candidate_iterations,
-                                 coarse_gate_m, kCandidateMinGateM, kCandidateHuberM, s.static_score_distance_m),
-                      c});
-  std::stable_sort(scored.begin(), scored.end(),
-                   [](const Scored& x, const Scored& y) { return x.fit.share > y.fit.share; });
+  std::vector<Fit> scored(candidates.size());
+  forEachIndex(candidates.size(), num_threads, [&](std::size_t c) {
+    scored[c] = {overlapFit(scans.coarse, scans.poses, map, candidates[c], s.static_candidate_iterations, coarse_gate_m,
+                            kCandidateMinGateM, kCandidateHuberM, s.static_score_distance_m),
+                 c};
+  });
+  std::stable_sort(scored.begin(), scored.end(), [](const Fit& x, const Fit& y) { return x.fit.share > y.fit.share; });
   SearchResult out;
   out.best.share = -1.0;
   out.best_coarse_share = scored.empty() ? 0.0 : scored[0].fit.share;
   const int refine = std::min<int>(s.static_refine_candidates, static_cast<int>(scored.size()));
-  struct Refined {
-    OverlapResult fit;
-    std::size_t index;
-  };
-  std::vector<Refined> coarse;
+  std::vector<Fit> coarse;
+  for (std::size_t r = 0; r < scored.size(); ++r)
+    if (static_cast<int>(r) < refine || (always && scored[r].index == *always)) coarse.push_back(scored[r]);
+  forEachIndex(coarse.size(), num_threads, [&](std::size_t r) {
+    coarse[r].fit = overlapFit(scans.coarse, scans.poses, map, coarse[r].fit.X, kRefineIterations, kRefineCoarseGateM,
+                               kRefineCoarseMinGateM, kRefineHuberM, kRefinedScoreDistanceM);
+  });
   double best_coarse = -1.0;
-  for (std::size_t r = 0; r < scored.size(); ++r) {
-    if (static_cast<int>(r) >= refine && (!always || scored[r].index != *always)) continue;
-    const OverlapResult f = overlapFit(scans.coarse, scans.poses, map, scored[r].fit.X, kRefineIterations,
-                                       kRefineCoarseGateM, kRefineCoarseMinGateM, kRefineHuberM, kRefinedScoreDistanceM);
-    coarse.push_back({f, scored[r].index});
-    best_coarse = std::max(best_coarse, f.share);
-  }
-  for (const Refined& c : coarse) {
-    if (c.fit.share < best_coarse - fine_share_margin && (!always || c.index != *always)) continue;
-    const OverlapResult f = overlapFit(scans.fine, scans.poses, map, c.fit.X, kRefineIterations, kRefineFineGateM,
-                                       kRefineFineMinGateM, kRefineHuberM, kRefinedScoreDistanceM);
+  for (const Fit& c : coarse) best_coarse = std::max(best_coarse, c.fit.share);
+  std::vector<Fit> fine;
+  for (const Fit& c : coarse)
+    if (!(c.fit.share < best_coarse - fine_share_margin) || (always && c.index == *always)) fine.push_back(c);
+  forEachIndex(fine.size(), num_threads, [&](std::size_t r) {
+    fine[r].fit = overlapFit(scans.fine, scans.poses, map, fine[r].fit.X, kRefineIterations, kRefineFineGateM,
+                             kRefineFineMinGateM, kRefineHuberM, kRefinedScoreDistanceM);
+  });
+  for (const Fit& c : fine) {
+    const OverlapResult& f = c.fit;
     if (!f.ok) continue;
     const bool better = out.best.share < 0.0 || f.share > out.best.share + kCandidateShareTie ||
                         (always && f.share > out.best.share - kCandidateShareTie && c.index < out.winner);
@@ -146,7 +192,7 @@ SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedSc
 }
 
 std::vector<Mat3> normalRotationCandidates(const KeyframedCapture& cap, int k, const BaseMap& map,
-                                           const InitialGuessSettings& s) {
+                                           const InitialGuessSettings& s, int num_threads) {
   const KeyframedLidar& l = cap.lidars[k];
   const DirectionSet base(map.normals, s.normal_search_cell_deg);
   std::vector<Vec3> local;     // lidar normals, lidar frame
@@ -162,32 +208,12 @@ std::vector<Mat3> normalRotationCandidates(const KeyframedCapture& cap, int k, c
       to_world.push_back(cap.T_W_B[l.keyframe[i]].linear());
     }
   }
-  struct Scored {
-    double score;
-    Mat3 R;
-  };
-  std::vector<Scored> scored;
-  const double step = s.normal_search_step_deg * kDeg;
-  const int n = static_cast<int>(std::floor(M_PI / step));
-  for (int a = -n; a <= n; ++a)
-    for (int b = -n; b <= n; ++b)
-      for (int c = -n; c <= n; ++c) {
-        const Vec3 v = Vec3(a, b, c) * step;
-        if (v.norm() > M_PI + kBallTolerance) continue;
-        const Mat3 R = expSO3(v);
-        int hits = 0;
-        for (std::size_t q = 0; q < local.size(); ++q) hits += base.contains(to_world[q] * (R * local[q]));
-        scored.push_back({local.empty() ? 0.0 : static_cast<double>(hits) / local.size(), R});
-      }
-  std::stable_sort(scored.begin(), scored.end(), [](const Scored& x, const Scored& y) { return x.score > y.score; });
-  std::vector<Mat3> out;
-  for (const Scored& c : scored) {
-    if (static_cast<int>(out.size()) >= s.normal_search_candidates) break;
-    bool far = true;
-    for (const Mat3& R : out) far = far && Eigen::AngleAxisd(R.transpose() * c.R).angle() >= s.normal_search_separation_deg * kDeg;
-    if (far) out.push_back(c.R);
-  }
-  return out;
+  const auto scored = scoredGrid(s.normal_search_step_deg * kDeg, M_PI, std::nullopt, num_threads, [&](const Mat3& R) {
+    int hits = 0;
+    for (std::size_t q = 0; q < local.size(); ++q) hits += base.contains(to_world[q] * (R * local[q]));
+    return local.empty() ? 0.0 : static_cast<double>(hits) / local.size();
+  });
+  return separatedBest(scored, s.normal_search_candidates, s.normal_search_separation_deg * kDeg);
 }
 
 std::optional<Vec3> principalAxis(const std::vector<Mat3>& rotations) {
@@ -219,7 +245,7 @@ std::vector<SE3> sweepAxisCandidates(const std::vector<MotionPair>& pairs, const
 }
 
 std::vector<Mat3> staticNormalRotationCandidates(const KeyframedCapture& cap, int k, const BaseMap& map, const Mat3& R0,
-                                                 double radius, const InitialGuessSettings& s) {
+                                                 double radius, const InitialGuessSettings& s, int num_threads) {
   const KeyframedLidar& l = cap.lidars[k];
   const DirectionDensity base(map.normals, s.normal_search_cell_deg);
   std::vector<Vec3> world;  // lidar normals turned by R_W_B(j) of their keyframe, then R applied inside
@@ -239,33 +265,12 @@ std::vector<Mat3> staticNormalRotationCandidates(const KeyframedCapture& cap, in
       to_world.push_back(cap.T_W_B[l.keyframe[i]].linear());
     }
   }
-  struct Scored {
-    double score;
-    Mat3 R;
-  };
-  std::vector<Scored> scored;
-  const double step = s.static_search_step_deg * kDeg;
-  const int n = static_cast<int>(std::floor(radius / step));
-  for (int a = -n; a <= n; ++a)
-    for (int b = -n; b <= n; ++b)
-      for (int c = -n; c <= n; ++c) {
-        const Vec3 v = Vec3(a, b, c) * step;
-        if (v.norm() > radius + kBallTolerance) continue;
-        const Mat3 R = expSO3(v) * R0;
-        double sum = 0.0;
-        for (std::size_t q = 0; q < world.size(); ++q) sum += base(to_world[q] * (R * world[q]));
-        scored.push_back({world.empty() ? 0.0 : sum / static_cast<double>(world.size()), R});
-      }
-  std::stable_sort(scored.begin(), scored.end(), [](const Scored& x, const Scored& y) { return x.score > y.score; });
-  std::vector<Mat3> out;
-  for (const Scored& c : scored) {
-    if (static_cast<int>(out.size()) >= s.static_search_candidates) break;
-    bool far = true;
-    for (const Mat3& R : out)
-      far = far && Eigen::AngleAxisd(R.transpose() * c.R).angle() >= s.normal_search_separation_deg * kDeg;
-    if (far) out.push_back(c.R);
-  }
-  return out;
+  const auto scored = scoredGrid(s.static_search_step_deg * kDeg, radius, R0, num_threads, [&](const Mat3& R) {
+    double sum = 0.0;
+    for (std::size_t q = 0; q < world.size(); ++q) sum += base(to_world[q] * (R * world[q]));
+    return world.empty() ? 0.0 : sum / static_cast<double>(world.size());
+  });
+  return separatedBest(scored, s.static_search_candidates, s.normal_search_separation_deg * kDeg);
 }
 
 }  // namespace rigcal

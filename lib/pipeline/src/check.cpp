@@ -67,7 +67,7 @@ CheckReport checkCapture(Capture capture, const CheckSettings& settings, const L
   std::vector<LidarInitialGuess> guesses;
   RigState state;
   state.T_W_B = cap.T_W_B;
-  state.T_B_L = initialExtrinsics(cap, cs.initial_guess, log, &guesses);
+  state.T_B_L = initialExtrinsics(cap, cs.initial_guess, log, &guesses, cs.num_threads);
 
   // One association at the initial state, noise from the config (pointNoiseModel).
   VoxelSettings vs = cs.association;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "rigcal/core/error.h"
 #include "rigcal/pipeline/candidate_search.h"
@@ -42,7 +43,7 @@ std::string fmt(double v, int digits = kMessageDigits) {
 }
 
 LidarInitialGuess staticSearch(const KeyframedCapture& cap, int k, const std::optional<SE3>& prior,
-                               const InitialGuessSettings& s, const BaseMap& map, const LogFn& log) {
+                               const InitialGuessSettings& s, const BaseMap& map, const LogFn& log, int num_threads) {
   LidarInitialGuess out;
   out.name = cap.lidars[k].name;
   const PlacedScans scans = placedScans(cap, k, kStaticKeyframes, kStaticFineVoxelM, kStaticFinePoints);
@@ -52,10 +53,10 @@ LidarInitialGuess staticSearch(const KeyframedCapture& cap, int k, const std::op
   // own rotation beside them, then the overlap fits (short coarse, refined, fine on the best).
   std::vector<SE3> candidates;
   if (prior) candidates.push_back(X0);
-  for (const Mat3& R : staticNormalRotationCandidates(cap, k, map, X0.linear(), radius, s))
+  for (const Mat3& R : staticNormalRotationCandidates(cap, k, map, X0.linear(), radius, s, num_threads))
     candidates.push_back(makeSE3(R, X0.translation()));
   const SearchResult found = searchCandidates(candidates, scans, map, s, std::nullopt, kDefaultCandidateGateM,
-                                              s.static_fine_share_margin);
+                                              s.static_fine_share_margin, num_threads);
   if (log)
     log("initial guess " + out.name + ": static search over " + std::to_string(candidates.size()) +
         " rotations (surface-normal directions on a " + fmt(s.static_search_step_deg, 1) + " deg grid), best inlier share " +
@@ -78,7 +79,7 @@ LidarInitialGuess staticSearch(const KeyframedCapture& cap, int k, const std::op
 }  // namespace
 
 LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, const std::optional<SE3>& prior,
-                                           const InitialGuessSettings& s, const LogFn& log) {
+                                           const InitialGuessSettings& s, const LogFn& log, int num_threads) {
   LidarInitialGuess out;
   if (k <= 0 || k >= static_cast<int>(cap.lidars.size())) {
     out.message = "lidar index out of range";
@@ -91,7 +92,7 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, c
     return out;
   }
   const BaseMap map = buildBaseMap(cap, s.base_map_voxel_m, s.overlap_icp.normal_neighbors);
-  if (cap.T_W_B.size() <= 1 || l.scans.size() <= 1) return staticSearch(cap, k, prior, s, map, log);
+  if (cap.T_W_B.size() <= 1 || l.scans.size() <= 1) return staticSearch(cap, k, prior, s, map, log, num_threads);
 
   // 1. The lidar's own odometry over its keyframe scans. The first step's rotation has the base
   // step's angle (A X = X B conjugates A and B) about an unknown axis: candidates along 26 axes.
@@ -128,7 +129,7 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, c
     out.message = "hand-eye: " + closed.message + (odo.ok ? "" : "; " + odo.message);
     out.hand_eye = closed;
     // With overlap, the static search over the scans still works.
-    LidarInitialGuess st = staticSearch(cap, k, prior, s, map, log);
+    LidarInitialGuess st = staticSearch(cap, k, prior, s, map, log, num_threads);
     st.message = out.message + "; fell back to the static search: " + st.message;
     return st;
   }
@@ -190,7 +191,7 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, c
   // Odometry that slipped leaves a large hand-eye residual: then also the rotations whose normals
   // fit the base map's (translation from zero; the overlap fit's gate reaches the lever arm).
   if (slipped) {
-    const std::vector<Mat3> by_normals = normalRotationCandidates(cap, k, map, s);
+    const std::vector<Mat3> by_normals = normalRotationCandidates(cap, k, map, s, num_threads);
     for (const Mat3& R : by_normals) {
       candidates.push_back(makeSE3(R, Vec3::Zero()));
       origin.push_back("surface-normal search");
@@ -204,7 +205,8 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, c
       placedScans(cap, k, s.overlap_keyframes, std::max(kOverlapMinFineVoxelM, s.overlap_icp.source_voxel_m), kOverlapFinePoints);
   const SearchResult found =
       searchCandidates(candidates, scans, map, s, std::size_t{0},
-                       slipped ? kSlippedGateShareOfExtent * s.max_rig_extent_m : kDefaultCandidateGateM);
+                       slipped ? kSlippedGateShareOfExtent * s.max_rig_extent_m : kDefaultCandidateGateM,
+                       std::numeric_limits<double>::infinity(), num_threads);
   if (found.best.share < 0.0) {
     out.method = "hand-eye";
     out.ok = true;
@@ -241,7 +243,7 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, c
 }
 
 std::vector<SE3> initialExtrinsics(const KeyframedCapture& cap, const InitialGuessSettings& s,
-                                   const LogFn& log, std::vector<LidarInitialGuess>* details) {
+                                   const LogFn& log, std::vector<LidarInitialGuess>* details, int num_threads) {
   std::vector<SE3> out;
   const bool single_keyframe = cap.T_W_B.size() <= 1;
   for (std::size_t k = 0; k < cap.lidars.size(); ++k) {
@@ -254,7 +256,7 @@ std::vector<SE3> initialExtrinsics(const KeyframedCapture& cap, const InitialGue
       out.push_back(*prior);
       continue;
     }
-    const LidarInitialGuess g = estimateInitialExtrinsic(cap, static_cast<int>(k), prior, s, log);
+    const LidarInitialGuess g = estimateInitialExtrinsic(cap, static_cast<int>(k), prior, s, log, num_threads);
     if (!g.ok)
       throw Error(ErrorKind::kData, cap.source,
                   "lidars." + cap.lidars[k].name + ": the automatic initial guess failed: " + g.message +

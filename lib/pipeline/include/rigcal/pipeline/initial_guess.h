@@ -52,9 +52,11 @@ struct LidarInitialGuess {
 
 /// Estimates T_B_L of lidar k (k >= 1) of the capture. `prior` is the config's guess (used as the
 /// centre of the static search; ignored by the sweep hand-eye). Never throws; ok = false with the
-/// reason in message when it cannot.
+/// reason in message when it cannot. The candidate searches run on num_threads threads; the
+/// result does not depend on the count.
 LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& capture, int k, const std::optional<SE3>& prior,
-                                           const InitialGuessSettings& settings = {}, const LogFn& log = {});
+                                           const InitialGuessSettings& settings = {}, const LogFn& log = {},
+                                           int num_threads = 1);
 
 /// The initial T_B_L of every lidar of the capture (capture order, the base's the identity): the
 /// capture's guess on sweep captures; the automatic estimate for `auto` and on static (single
@@ -62,6 +64,7 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& capture, int 
 /// `details` (optional) receives one entry per lidar that was estimated. Throws rigcal::Error
 /// (kData) naming the lidar when an automatic estimate fails.
 std::vector<SE3> initialExtrinsics(const KeyframedCapture& capture, const InitialGuessSettings& settings,
-                                   const LogFn& log = {}, std::vector<LidarInitialGuess>* details = nullptr);
+                                   const LogFn& log = {}, std::vector<LidarInitialGuess>* details = nullptr,
+                                   int num_threads = 1);
 
 }  // namespace rigcal
