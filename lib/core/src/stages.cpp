@@ -38,14 +38,19 @@ std::vector<char> basePinnedKeyframes(const Features& features, int M, int K, Ri
   return keyframeConnectivity(problem, state, cs).pinned;
 }
 
+RigProblemSettings rigProblemSettings(const StageSettings& stage) {
+  RigProblemSettings ps;
+  ps.robust = stage.robust;
+  ps.noise_sigma_m = stage.noise_sigma_m;
+  ps.num_threads = stage.num_threads;
+  ps.gauge_keyframe = stage.gauge_keyframe;
+  return ps;
+}
+
 StageRun runStage(Stage stage, const Features& features, int M, int K, const StageSettings& s,
                   RigState* state) {
   const auto t0 = std::chrono::steady_clock::now();
-  RigProblemSettings ps;
-  ps.robust = s.robust;
-  ps.noise_sigma_m = s.noise_sigma_m;
-  ps.num_threads = s.num_threads;
-  ps.gauge_keyframe = s.gauge_keyframe;
+  RigProblemSettings ps = rigProblemSettings(s);
   ps.pose_free = s.pose_free.empty() ? std::vector<char>(M, 1) : s.pose_free;
   ps.extrinsic_free = s.extrinsic_free.empty() ? std::vector<char>(K, 1) : s.extrinsic_free;
   if (stage == Stage::kPosesOnly) {

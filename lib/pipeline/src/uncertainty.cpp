@@ -13,15 +13,6 @@ namespace {
 // parameter by more than this [rad or m] (at most resolve_iterations steps).
 constexpr double kVariantStepTolerance = 1e-6;
 
-RigProblemSettings problemSettings(const StageSettings& stage) {
-  RigProblemSettings ps;
-  ps.robust = stage.robust;
-  ps.noise_sigma_m = stage.noise_sigma_m;
-  ps.num_threads = stage.num_threads;
-  ps.gauge_keyframe = stage.gauge_keyframe;
-  return ps;
-}
-
 // The LM's smallest diagonal damping, so that a direction the data does not constrain stays put.
 void addSmallestDamping(Eigen::MatrixXd* H) {
   const double floor = 1e-9 * std::max(H->diagonal().cwiseAbs().maxCoeff(), 1e-300);
@@ -69,7 +60,7 @@ UncertaintyTerms measureUncertainty(const UncertaintySettings& u, const Features
   if (G >= 2 && (M >= 2 || features.size() >= static_cast<std::size_t>(4 * G))) {
     std::vector<int> sector;
     if (M < 2) {
-      RigProblem p0(features, M, K, problemSettings(stage));
+      RigProblem p0(features, M, K, rigProblemSettings(stage));
       for (std::size_t i = 0; i < features.size(); ++i) {
         Vec3 origin = Vec3::Zero();
         const auto world = p0.worldClusters(ref, static_cast<int>(i), nullptr, &origin);
@@ -81,7 +72,7 @@ UncertaintyTerms measureUncertainty(const UncertaintySettings& u, const Features
     }
     std::vector<Eigen::VectorXd> d;
     for (int g = 0; g < G; ++g) {
-      RigProblemSettings ps = problemSettings(stage);
+      RigProblemSettings ps = rigProblemSettings(stage);
       Features kept;
       if (M >= 2) {
         std::vector<char> drop(M, 0);
@@ -110,7 +101,7 @@ UncertaintyTerms measureUncertainty(const UncertaintySettings& u, const Features
   // would take several).
   if (associate) {
     auto solveVariant = [&](const Features& variant) {
-      RigProblem p(variant, M, K, problemSettings(stage));
+      RigProblem p(variant, M, K, rigProblemSettings(stage));
       RigState s = ref;
       for (int it = 0; it < u.resolve_iterations; ++it) {
         const Eigen::VectorXd dx = newtonStep(p, s);
@@ -136,7 +127,7 @@ UncertaintyTerms measureUncertainty(const UncertaintySettings& u, const Features
   // is the Gauss-Newton step of the perturbed problem from the reference, dx = -H^-1 (g_theta - g_0):
   // the first-order re-solve J_x_theta sigma_theta, at the cost of one linearisation.
   {
-    const RigProblemSettings ps = problemSettings(stage);
+    const RigProblemSettings ps = rigProblemSettings(stage);
     RigProblem p0(features, M, K, ps);
     p0.updateWeights(ref);
     double cost = 0.0;

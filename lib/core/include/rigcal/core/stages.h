@@ -58,6 +58,10 @@ struct ScheduleResult {
   bool converged = false;     ///< the last joint (or last) stage converged
 };
 
+/// The rig-problem settings every stage shares: robust weights, noise sigmas, threads and gauge of
+/// `stage` (pose_free, extrinsic_free and use_lidar left empty: the stage or the caller sets them).
+RigProblemSettings rigProblemSettings(const StageSettings& stage);
+
 /// Associates features at a state for round r (the voxel association, or ground truth in tests).
 using AssociateFn = std::function<Features(const RigState& state, int round)>;
 
