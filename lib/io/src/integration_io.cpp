@@ -5,26 +5,14 @@
 #include <fstream>
 
 #include "rigcal/core/error.h"
+#include "markup_escape.h"
 #include "rigcal/io/number_text.h"
 
 namespace rigcal::io {
 
 namespace {
 
-std::string xmlEscape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string xmlEscape(const std::string& s) { return escapeMarkup(s, /*apostrophe=*/true); }
 
 /// A Python string literal (single quotes, backslash escapes).
 std::string pyString(const std::string& s) {

@@ -1,6 +1,7 @@
 // OUT/report.html (io/report.h reportHtml): self-contained, no scripts; images are base64 PNG data
 // URIs. The same tables as report.txt, in the same order, with the figures beside them.
 #include "rigcal/io/number_text.h"
+#include "markup_escape.h"
 #include "report_internal.h"
 
 namespace rigcal::io {
@@ -10,19 +11,7 @@ namespace {
 using report::Figure;
 using report::Table;
 
-std::string esc(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string esc(const std::string& s) { return escapeMarkup(s, /*apostrophe=*/false); }
 
 std::string table(const Table& t, const std::string& css_class = "") {
   std::string out = "<table" + (css_class.empty() ? "" : " class=\"" + css_class + "\"") + "><thead><tr>";
