@@ -319,12 +319,7 @@ void PerPointRigProblem::linearize(const RigState& state, double* cost, Eigen::V
 }
 
 RigState PerPointRigProblem::plus(const RigState& state, const Eigen::VectorXd& dx) const {
-  RigState out = state;
-  for (int j = 0; j < num_keyframes_; ++j)
-    if (pose_block_[j] >= 0) out.T_W_B[j] = boxplus(state.T_W_B[j], dx.segment<6>(6 * pose_block_[j]));
-  for (int k = 0; k < num_lidars_; ++k)
-    if (ext_block_[k] >= 0) out.T_B_L[k] = boxplus(state.T_B_L[k], dx.segment<6>(6 * ext_block_[k]));
-  return out;
+  return plusFreeBlocks(state, pose_block_, ext_block_, dx);
 }
 
 namespace {

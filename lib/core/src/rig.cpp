@@ -243,13 +243,18 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
   }
 }
 
-RigState RigProblem::plus(const RigState& state, const Eigen::VectorXd& dx) const {
+RigState plusFreeBlocks(const RigState& state, const std::vector<int>& pose_block, const std::vector<int>& ext_block,
+                        const Eigen::VectorXd& dx) {
   RigState out = state;
-  for (int j = 0; j < num_keyframes_; ++j)
-    if (pose_block_[j] >= 0) out.T_W_B[j] = boxplus(state.T_W_B[j], dx.segment<6>(6 * pose_block_[j]));
-  for (int k = 0; k < num_lidars_; ++k)
-    if (ext_block_[k] >= 0) out.T_B_L[k] = boxplus(state.T_B_L[k], dx.segment<6>(6 * ext_block_[k]));
+  for (std::size_t j = 0; j < pose_block.size(); ++j)
+    if (pose_block[j] >= 0) out.T_W_B[j] = boxplus(state.T_W_B[j], dx.segment<6>(6 * pose_block[j]));
+  for (std::size_t k = 0; k < ext_block.size(); ++k)
+    if (ext_block[k] >= 0) out.T_B_L[k] = boxplus(state.T_B_L[k], dx.segment<6>(6 * ext_block[k]));
   return out;
+}
+
+RigState RigProblem::plus(const RigState& state, const Eigen::VectorXd& dx) const {
+  return plusFreeBlocks(state, pose_block_, ext_block_, dx);
 }
 
 ResidualStats RigProblem::residuals(const RigState& state) const {

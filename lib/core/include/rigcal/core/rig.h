@@ -56,6 +56,12 @@ struct ResidualStats {
   double rms(int k) const;         ///< RMS distance of lidar k [m] (0 without points)
 };
 
+/// The left [+] of the step dx on the free blocks of a state: pose_block[j] / ext_block[k] is the
+/// block of keyframe j's pose / lidar k's extrinsic in dx (6 parameters each), or -1 when fixed.
+/// RigProblem::plus, and the bench's per-point problem with the same layout.
+RigState plusFreeBlocks(const RigState& state, const std::vector<int>& pose_block, const std::vector<int>& ext_block,
+                        const Eigen::VectorXd& dx);
+
 class RigProblem {
  public:
   RigProblem(const Features& features, int num_keyframes, int num_lidars,
