@@ -154,6 +154,12 @@ int run(SimulateOptions& o) {
     return kUsage;
   }
 
+  // The settings as a whole, before anything is removed or simulated.
+  if (std::string why; !s.isValid(&why)) {
+    std::cerr << "rigcal simulate: " << why << "\n";
+    return kUsage;
+  }
+
   const fs::path out(o.out);
   const fs::path sweep_dir = out / "sweep";
   std::error_code ec;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "rigcal/core/cost.h"
+#include "rigcal/core/error.h"
 #include "rigcal/core/noise_defaults.h"
 #include "rigcal/core/parallel.h"
 
@@ -44,6 +45,13 @@ RigProblem::RigProblem(const Features& features, int num_keyframes, int num_lida
   if (s.use_lidar.empty()) s.use_lidar.assign(num_lidars_, 1);
   if (s.noise_sigma_m.empty()) s.noise_sigma_m.assign(num_lidars_, kDefaultRangeSigmaM);
   s.num_threads = std::max(1, s.num_threads);
+  const auto sized = [](const auto& v, int n) { return static_cast<int>(v.size()) >= n; };
+  if (std::string why; !s.isValid(&why)) throw Error(ErrorKind::kUsage, "invalid settings: " + why);
+  if (!sized(s.pose_free, num_keyframes_) || !sized(s.extrinsic_free, num_lidars_) || !sized(s.use_lidar, num_lidars_) ||
+      !sized(s.noise_sigma_m, num_lidars_))
+    throw Error(ErrorKind::kUsage, "invalid settings: pose_free needs an entry per keyframe (" +
+                                       std::to_string(num_keyframes_) + "), extrinsic_free, use_lidar and noise_sigma_m one per lidar (" +
+                                       std::to_string(num_lidars_) + ")");
   pose_block_.assign(num_keyframes_, -1);
   ext_block_.assign(num_lidars_, -1);
   for (int j = 0; j < num_keyframes_; ++j)

@@ -63,6 +63,8 @@ void bindLidar(MapReader& r, LidarSettings& l) {
       m.number("range_sigma_m", noise.range_sigma_m, 0.0, 10.0, true);
       m.number("angle_sigma_deg", noise.angle_sigma_deg, 0.0, 10.0);
       m.finish();
+      std::string why;
+      if (!noise.isValid(&why)) m.fail(config_detail::fieldNode(n, why.substr(0, why.find(' '))), why);
       l.noise = noise;
     }
   }

@@ -122,6 +122,7 @@ std::string autowareCalibrationText(const CalibrationResult& r, const Integratio
 
 std::vector<std::string> writeIntegrationFiles(const CalibrationResult& r, const std::string& out_dir,
                                                const IntegrationSettings& s) {
+  if (std::string why; !s.isValid(&why)) throw Error(ErrorKind::kUsage, "invalid settings: " + why);
   const std::filesystem::path dir(out_dir);
   const std::vector<std::pair<std::string, std::string>> files = {
       {(dir / kUrdfFile).string(), urdfText(r, s)},

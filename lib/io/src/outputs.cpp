@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "rigcal/core/error.h"
 #include "rigcal/io/results_io.h"
 
 namespace rigcal::io {
@@ -9,6 +10,7 @@ namespace rigcal::io {
 std::vector<std::string> writeOutputs(const CalibrationResult& result, const MergedClouds& before,
                                       const MergedClouds& after, const std::string& out_dir,
                                       const OutputSettings& settings) {
+  if (std::string why; !settings.isValid(&why)) throw Error(ErrorKind::kUsage, "invalid settings: " + why);
   std::vector<std::string> written = writeResultFiles(result, out_dir);
   for (const std::string& p : writeIntegrationFiles(result, out_dir, settings.integration)) written.push_back(p);
   if (settings.write_merged_clouds) {

@@ -115,6 +115,7 @@ std::string base64(const std::vector<std::uint8_t>& bytes) {
 std::vector<std::string> writeReport(const CalibrationResult& result, const MergedClouds& before,
                                      const MergedClouds& after, const std::string& out_dir,
                                      const ReportSettings& settings) {
+  if (std::string why; !settings.isValid(&why)) throw Error(ErrorKind::kUsage, "invalid settings: " + why);
   for (const auto* cloud : {&before, &after}) {
     const std::string problem = cloud->check();
     if (!problem.empty()) throw Error(ErrorKind::kData, out_dir, "inconsistent merged cloud for the report: " + problem);

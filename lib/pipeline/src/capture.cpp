@@ -123,6 +123,10 @@ Capture integrateDetectedStops(Capture capture, const CalibrateSettings& setting
 
 KeyframedCapture keyframeCapture(Capture capture, const CalibrateSettings& settings, const LogFn& log) {
   if (capture.lidars.empty()) throw Error(ErrorKind::kData, capture.source, "the capture has no lidars");
+  // A configured point noise is a setting: out of range, it is refused before any work.
+  for (const LidarRecording& rec : capture.lidars)
+    if (std::string why; rec.noise && !rec.noise->isValid(&why))
+      throw Error(ErrorKind::kUsage, "invalid settings: lidars." + rec.name + ".noise." + why);
   // One continuous stop-and-go recording: one integrated scan per lidar and stop, and every stop a
   // keyframe (stop_detection.h).
   KeyframeSettings keyframe_settings = settings.keyframes;

@@ -17,6 +17,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "rigcal/core/error.h"
+#include "rigcal/core/settings/settings_check.h"
 #include "rigcal/search/nearest_neighbors.h"
 
 namespace rigcal {
@@ -79,6 +81,12 @@ GicpResult run(CountingGicp* g, const SE3& init, const GicpSettings& s) {
   return r;
 }
 
+// Settings out of range are a caller's error, refused before PCL sees them.
+template <typename S>
+void requireValid(const S& settings) {
+  if (std::string why; !settings.isValid(&why)) throw Error(ErrorKind::kUsage, "invalid settings: " + why);
+}
+
 }  // namespace
 
 const char* toString(GicpStatus status) {
@@ -91,7 +99,27 @@ const char* toString(GicpStatus status) {
   return "unknown";
 }
 
+bool GicpCovarianceSettings::isValid(std::string* why) const {
+  return detail::SettingsCheck(why)
+      .require(neighbors >= 1, "neighbors", ">= 1", neighbors)
+      .require(epsilon > 0.0 && std::isfinite(epsilon), "epsilon", "> 0", epsilon)
+      .ok();
+}
+
+bool GicpSettings::isValid(std::string* why) const {
+  const auto non_negative = [](double v) { return v >= 0.0 && std::isfinite(v); };
+  return detail::SettingsCheck(why)
+      .require(max_iterations >= 1, "max_iterations", ">= 1", max_iterations)
+      .require(max_optimizer_iterations >= 1, "max_optimizer_iterations", ">= 1", max_optimizer_iterations)
+      .require(max_correspondence_distance_m > 0.0 && std::isfinite(max_correspondence_distance_m),
+               "max_correspondence_distance_m", "> 0", max_correspondence_distance_m)
+      .require(non_negative(transformation_epsilon), "transformation_epsilon", ">= 0", transformation_epsilon)
+      .require(non_negative(rotation_epsilon), "rotation_epsilon", ">= 0", rotation_epsilon)
+      .ok();
+}
+
 GicpCloud gicpCloud(const Eigen::Matrix3Xf& points, const GicpCovarianceSettings& settings) {
+  requireValid(settings);
   GicpCloud out;
   out.points = points;
   const Eigen::Index n = points.cols();
@@ -157,6 +185,7 @@ std::size_t GicpTarget::size() const { return impl_->cloud->size(); }
 
 GicpResult GicpTarget::align(const GicpCloud& source, const SE3& T_target_source_init,
                              const GicpSettings& settings) const {
+  requireValid(settings);
   GicpResult r;
   if (source.size() < 4 || impl_->cloud->size() < 4 || source.covariances.size() != source.size()) {
     r.status = GicpStatus::kTooFewPoints;
@@ -175,6 +204,8 @@ GicpResult GicpTarget::align(const GicpCloud& source, const SE3& T_target_source
 
 GicpResult gicp(const Eigen::Matrix3Xf& source, const Eigen::Matrix3Xf& target, const SE3& T_target_source_init,
                 const GicpSettings& settings, const GicpCovarianceSettings& covariance) {
+  requireValid(settings);
+  requireValid(covariance);
   GicpResult r;
   const auto k = static_cast<Eigen::Index>(std::max(covariance.neighbors, 3));
   if (source.cols() <= k || target.cols() <= k) {

@@ -159,34 +159,6 @@ Scan simulateScan(const Scene& scene, const SimulatedLidar& lidar, const Traject
   return scan;
 }
 
-std::string validateSettings(const SimulationSettings& s) {
-  if (std::string rig_error; !s.rig.isValid(&rig_error)) return rig_error;
-  const SweepSettings& w = s.sweep;
-  if (w.mode == SweepMode::kStopAndGo) {
-    if (w.stop_angles_deg.empty() && w.stops < 1) return "sweep.stops must be >= 1";
-    if (w.record_between_stops && !(w.move_s > 0.0 && w.move_s < w.stop_interval_s))
-      return "sweep.move_s must be in (0, stop_interval_s)";
-    for (double a : w.stop_angles_deg)
-      if (!std::isfinite(a)) return "sweep.stop_angles_deg must be finite";
-    for (const RigLidar& l : s.rig.lidars) {
-      if (l.clock_offset_s + l.model.scan_period_s > w.stop_interval_s) {
-        return "sweep.stop_interval_s must exceed every lidar's clock offset + scan period (lidar '" +
-               l.name + "')";
-      }
-    }
-  }
-  if (w.mode == SweepMode::kContinuous && w.rate_deg_s <= 0) return "sweep.rate_deg_s must be > 0";
-  if (w.mode == SweepMode::kVehicleLoop && (w.loop_radius_m <= 0 || w.loop_speed_m_s <= 0)) {
-    return "sweep.loop_radius_m and loop_speed_m_s must be > 0";
-  }
-  if (w.sweep_angle_deg <= 0) return "sweep.sweep_angle_deg must be > 0";
-  if (w.keyframe_every < 1) return "sweep.keyframe_every must be >= 1";
-  if (s.noise.scale < 0) return "noise.scale must be >= 0";
-  if (s.scene.length_m <= 0 || s.scene.width_m <= 0 || s.scene.height_m <= 0) {
-    return "scene sizes must be > 0";
-  }
-  return "";
-}
 }  // namespace
 
 SE3 SimulationResult::T_W_B(std::int64_t stamp_ns) const {
@@ -207,9 +179,8 @@ const ScenePlane* SimulationResult::plane(int id) const {
 
 SimulationResult simulate(const SimulationSettings& settings) {
   SimulationResult result;
-  const std::string error = validateSettings(settings);
-  if (!error.empty()) {
-    result.message = error;
+  if (std::string why; !settings.isValid(&why)) {
+    result.message = why;
     return result;
   }
   const Scene scene = makeScene(settings.scene);

@@ -1,14 +1,16 @@
-// isValid of the solver, schedule, covariance-limit and noise-level settings, and of
-// CalibrateSettings, which checks every nested struct.
+// isValid of the solver, rig-problem, schedule, covariance-limit, point-noise, noise-level and
+// check-threshold settings, and of CalibrateSettings, which checks every nested struct.
 #include <cmath>
 
 #include "rigcal/core/calibrate_settings.h"
+#include "rigcal/core/capture.h"
 #include "rigcal/core/covariance.h"
 #include "rigcal/core/covariance_terms.h"
 #include "rigcal/core/noise_estimate.h"
 #include "rigcal/core/rig.h"
+#include "rigcal/core/settings/check_settings.h"
 #include "rigcal/core/stages.h"
-#include "settings/settings_checks.h"
+#include "rigcal/core/settings/settings_check.h"
 
 namespace rigcal {
 
@@ -30,6 +32,32 @@ int firstBad(const std::vector<T>& values, F ok) {
 
 bool RobustSettings::isValid(std::string* why) const {
   return SettingsCheck(why).require(positiveFinite(scale), "scale", "> 0", scale).ok();
+}
+
+bool RigProblemSettings::isValid(std::string* why) const {
+  const int bad_sigma = firstBad(noise_sigma_m, positiveFinite);
+  return SettingsCheck(why)
+      .require(gauge_keyframe >= 0, "gauge_keyframe", ">= 0", gauge_keyframe)
+      .nested(robust, "robust")
+      .require(bad_sigma < 0, "noise_sigma_m", "> 0 for every lidar",
+               bad_sigma < 0 ? 0.0 : noise_sigma_m[static_cast<std::size_t>(bad_sigma)])
+      .require(num_threads >= 1, "num_threads", ">= 1", num_threads)
+      .ok();
+}
+
+bool LidarNoiseSettings::isValid(std::string* why) const {
+  return SettingsCheck(why)
+      .require(range_sigma_m > 0.0 && range_sigma_m <= 10.0, "range_sigma_m", "in (0, 10]", range_sigma_m)
+      .require(angle_sigma_deg >= 0.0 && angle_sigma_deg <= 10.0, "angle_sigma_deg", "in [0, 10]", angle_sigma_deg)
+      .ok();
+}
+
+bool CheckThresholds::isValid(std::string* why) const {
+  return SettingsCheck(why)
+      .require(min_rotation_deg >= 0.0 && std::isfinite(min_rotation_deg), "min_rotation_deg", ">= 0", min_rotation_deg)
+      .require(min_covisible_features >= 0, "min_covisible_features", ">= 0", min_covisible_features)
+      .require(min_planes >= 0, "min_planes", ">= 0", min_planes)
+      .ok();
 }
 
 bool StageSettings::isValid(std::string* why) const {

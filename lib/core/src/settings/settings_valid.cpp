@@ -2,7 +2,7 @@
 #include "rigcal/core/settings/icp_settings.h"
 #include "rigcal/core/settings/initial_guess_settings.h"
 #include "rigcal/core/settings/keyframe_settings.h"
-#include "settings/settings_checks.h"
+#include "rigcal/core/settings/settings_check.h"
 
 namespace rigcal {
 

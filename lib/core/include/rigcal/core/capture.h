@@ -23,6 +23,9 @@ enum class CaptureMode { kSweep, kStatic };
 struct LidarNoiseSettings {
   double range_sigma_m = kDefaultRangeSigmaM;     ///< s_r [m]
   double angle_sigma_deg = kDefaultAngleSigmaDeg; ///< s_a [deg]
+  /// True when range_sigma_m is in (0, 10] and angle_sigma_deg in [0, 10] (the config's ranges);
+  /// else false with the field and the value in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 /// The point-noise model the association weights a lidar's points with: its configured noise, or

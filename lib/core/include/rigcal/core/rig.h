@@ -46,6 +46,10 @@ struct RigProblemSettings {
   /// Noise sigma per lidar [m] (the robust scale and the covariance's sigma); empty: kDefaultRangeSigmaM each.
   std::vector<double> noise_sigma_m;
   int num_threads = 1;  ///< threads for the J/H accumulation (reduction is in a fixed order)
+  /// True when gauge_keyframe >= 0, robust is valid, every noise sigma is > 0 and num_threads >= 1;
+  /// else false with the field and the value in *why. The sizes of the per-keyframe and per-lidar
+  /// vectors are checked by RigProblem, which knows M and K.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 /// Squared point-to-feature distances split by lidar, from the cluster coordinates (no points).

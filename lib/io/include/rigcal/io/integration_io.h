@@ -19,6 +19,9 @@ struct IntegrationSettings {
   std::string frame_prefix;          ///< prepended to every lidar name to make its frame/link name
   std::string frame_suffix;          ///< appended, e.g. "_base_link" for Autoware's naming
   std::string robot_name = "rigcal_lidars";  ///< URDF <robot name>
+  /// True when robot_name is not empty and no name part holds white space (frame names are one
+  /// token in URDF, launch arguments and YAML keys); else false with the field in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 /// Frame (link) name of a lidar under the settings.

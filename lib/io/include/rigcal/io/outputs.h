@@ -18,10 +18,13 @@ struct OutputSettings {
   IntegrationSettings integration;
   ReportSettings report;
   bool write_merged_clouds = true;  ///< merged_before.pcd / merged_after.pcd (skipped when empty)
+  /// True when integration and report are valid; else false with the field path in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 /// Writes every output file into the existing directory `out_dir`; returns the paths written in
-/// order. Throws rigcal::Error (kData) on the first file that cannot be written.
+/// order. Throws rigcal::Error (kUsage, "invalid settings: ...") before writing anything when the
+/// settings are not valid, and (kData) on the first file that cannot be written.
 std::vector<std::string> writeOutputs(const CalibrationResult& result, const MergedClouds& before,
                                       const MergedClouds& after, const std::string& out_dir,
                                       const OutputSettings& settings = {});

@@ -26,6 +26,9 @@ struct ReportSettings {
   int min_points_per_lidar = 30;      ///< a voxel is shared when >= 2 lidars have this many points
   double max_plane_ratio = 0.05;      ///< planar when sqrt(lambda3 / lambda2) of the after points is below
   int histogram_bins = 30;            ///< plane-thickness histogram bins
+  /// True when the image sizes, zoom_planes' 0 or more, the thresholds and bins are in range; else
+  /// false with the field and the value in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 /// A voxel of the merged map where at least two lidars see one plane, with its RMS thickness

@@ -30,10 +30,13 @@ struct GicpCloud {
 struct GicpCovarianceSettings {
   int neighbors = 20;       ///< k of the neighbourhood covariance (PCL's CorrespondenceRandomness) [points]
   double epsilon = 1e-3;    ///< smallest singular value after regularisation (PCL's gicp_epsilon) [-]
+  /// True when neighbors >= 1 and epsilon > 0 (finite); else false with the field and the value in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 /// Covariances of every point from its k nearest neighbours in the same cloud (k-d tree). Clouds
-/// smaller than k + 1 points get isotropic covariances.
+/// smaller than k + 1 points get isotropic covariances. gicpCloud, GicpTarget::align and gicp
+/// throw rigcal::Error (kUsage, "invalid settings: ...") when their settings are not valid.
 GicpCloud gicpCloud(const Eigen::Matrix3Xf& points, const GicpCovarianceSettings& settings = {});
 
 /// The cloud in another frame: points T p, covariances R C R^T.
@@ -48,6 +51,9 @@ struct GicpSettings {
   double max_correspondence_distance_m = 1.0; ///< correspondence gate [m]
   double transformation_epsilon = 5e-4;       ///< stop when the translation update is below [m]
   double rotation_epsilon = 2e-3;             ///< ... and the rotation update below [rad, as 1 - cos]
+  /// True when both iteration limits are >= 1, the gate is > 0 and the epsilons are >= 0 (all
+  /// finite); else false with the field and the value in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 enum class GicpStatus { kConverged, kMaxIterations, kTooFewPoints, kFailed };

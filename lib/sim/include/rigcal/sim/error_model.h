@@ -51,6 +51,10 @@ struct ErrorSettings {
   double clock_offset_sigma_s = 0.001;        ///< per lidar (not the base), 1-sigma [s]
 
   bool any() const { return beam_intrinsics || range_model || mixed_pixels || surfaces || scan_level; }
+  /// True when every magnitude is >= 0 and finite, the probability and the clutter fraction are in
+  /// [0, 1] and the wavelengths > 0 (checked whether or not the source is on); else false with the
+  /// field and the value in *why.
+  bool isValid(std::string* why = nullptr) const;
   /// All five sources on, at the magnitudes above.
   static ErrorSettings realistic();
 };

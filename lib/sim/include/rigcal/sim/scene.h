@@ -42,6 +42,8 @@ struct SceneSettings {
   double width_m = 15.0;   ///< room width along y; corridor width [m]
   double height_m = 4.0;   ///< room ceiling height; corridor wall height [m]
   bool clutter = true;     ///< room: pillars and furniture boxes; outdoor: poles and parked cars
+  /// True when every size is > 0 (and finite); else false with the field and the value in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 struct RayHit {

@@ -25,6 +25,8 @@ namespace rigcal::sim {
 struct NoiseSettings {
   double scale = 1.0;    ///< multiplies every lidar's range and angle sigma (0 = noise-free) [-]
   bool dropout = true;   ///< apply each lidar's dropout probability
+  /// True when scale >= 0 (and finite); else false with the field and the value in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 struct SimulationSettings {
@@ -35,6 +37,10 @@ struct SimulationSettings {
   ErrorSettings errors;        ///< error sources beyond the point noise (all off by default)
   std::uint64_t seed = 1;      ///< every random draw derives from it (same seed, same output)
   int num_threads = 1;         ///< scans simulated in parallel; output does not depend on it
+  /// True when the rig and every nested struct are valid and, stop-and-go, stop_interval_s exceeds
+  /// every lidar's clock offset + scan period; else false with the field path ("sweep.stops must be
+  /// >= 1 (is 0)") or the rig's problem in *why. simulate() refuses invalid settings with it.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 /// One lidar of the result. Its scans are in time order; in stop-and-go scans[j] is keyframe j.

@@ -44,6 +44,11 @@ struct SweepSettings {
   double start_yaw_deg = 10.0;     ///< base lidar heading in the scene at start [deg]
   int keyframe_every = 10;         ///< continuous / loop: every n-th base scan is a keyframe
   std::int64_t start_stamp_ns = 1000000000000000000;  ///< clock stamp of the sweep start [ns]
+  /// True when the fields the mode uses are in range (stop-and-go: stops >= 1 or finite stop angles,
+  /// move_s in (0, stop_interval_s) when recording between stops; continuous: rate_deg_s > 0; loop:
+  /// radius and speed > 0; every mode: sweep_angle_deg > 0, keyframe_every >= 1); else false with
+  /// the field and the value in *why.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 /// The motion of the base lidar; evaluated at any time in the sweep.

@@ -1,5 +1,5 @@
-// Range checks for the isValid(std::string* why) of the settings structs: each returns false with
-// "<field> must be <condition> (is <value>)" in *why.
+// Range checks for the isValid(std::string* why) of the settings structs of every library: each
+// returns false with "<field> must be <condition> (is <value>)" in *why.
 #pragma once
 
 #include <sstream>
@@ -30,6 +30,14 @@ class SettingsCheck {
     if (ok_ && !settings.isValid(&inner)) {
       ok_ = false;
       if (why_) *why_ = std::string(field) + "." + inner;
+    }
+    return *this;
+  }
+  /// A rule between fields, or one without a single value: "<field> <what>" in *why.
+  SettingsCheck& rule(bool ok, const char* field, const std::string& what) {
+    if (!ok && ok_) {
+      ok_ = false;
+      if (why_) *why_ = std::string(field) + " " + what;
     }
     return *this;
   }
