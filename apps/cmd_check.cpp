@@ -17,9 +17,9 @@ namespace rigcal::app {
 
 namespace {
 
-// The defaults of the options that CheckSettings holds (one instance, not a temporary per use).
-const CheckSettings& checkDefaults() {
-  static const CheckSettings defaults;
+// The defaults of the options that CheckThresholds holds (one instance, not a temporary per use).
+const CheckThresholds& checkDefaults() {
+  static const CheckThresholds defaults;
   return defaults;
 }
 
@@ -28,7 +28,9 @@ struct CheckOptions {
   std::string data;
   int threads = 0;
   bool quiet = false;
+  /// --min-rotation-deg, when given (min_rotation_given), overrides the config's check.min_rotation_deg.
   double min_rotation_deg = checkDefaults().min_rotation_deg;
+  bool min_rotation_given = false;
 };
 
 int runCheck(const CheckOptions& o) {
@@ -38,7 +40,8 @@ int runCheck(const CheckOptions& o) {
     Config config = loadConfig(o.config);
     if (!o.data.empty()) config.data_dir = o.data;
     CheckSettings settings;
-    settings.min_rotation_deg = o.min_rotation_deg;
+    static_cast<CheckThresholds&>(settings) = config.check;
+    if (o.min_rotation_given) settings.min_rotation_deg = o.min_rotation_deg;
     settings.calibrate = io::calibrateSettings(config);
     if (o.threads > 0) settings.calibrate.num_threads = o.threads;
     const LogFn log = [](const std::string& m) { spdlog::info("  {}", m); };
@@ -67,11 +70,16 @@ Command registerCheck(CLI::App& parent) {
   app->add_option("--data", o->data, "sweep directory (overrides the config's `data`)");
   app->add_option("--threads", o->threads, "worker threads (0: config `threads`, else all cores)")
       ->check(CLI::NonNegativeNumber);
-  app->add_option("--min-rotation-deg", o->min_rotation_deg,
-                  "sweep captures: least rotation of the base trajectory about some axis [deg]")
-      ->capture_default_str();
+  CLI::Option* min_rotation = app->add_option(
+      "--min-rotation-deg", o->min_rotation_deg,
+      "sweep captures: least rotation of the base trajectory about some axis [deg] (overrides the config's "
+      "check.min_rotation_deg)");
+  min_rotation->capture_default_str();
   app->add_flag("--quiet", o->quiet, "print only the verdict, warnings and errors");
-  return Command{app, [o]() { return runCheck(*o); }};
+  return Command{app, [o, min_rotation]() {
+                   o->min_rotation_given = min_rotation->count() > 0;
+                   return runCheck(*o);
+                 }};
 }
 
 }  // namespace rigcal::app

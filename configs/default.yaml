@@ -370,5 +370,15 @@ uncertainty:
   # LM iterations of the warm-started reference re-solve the terms start from (default 8).
   resolve_iterations: 8
 
+# What `rigcal check` requires of a capture (calibrate does not read this section).
+check:
+  # Sweep captures: least rotation of the base trajectory about some axis (deg, default 180, a
+  # turntable half-turn); `rigcal check --min-rotation-deg` overrides it. Static captures: unused.
+  min_rotation_deg: 180
+  # Plane features each non-base lidar must share with the base lidar (default 20).
+  min_covisible_features: 20
+  # Plane features each lidar must see (default 20).
+  min_planes: 20
+
 # Worker threads (default 0 = all hardware threads).
 threads: 0

@@ -1,6 +1,6 @@
-// rigcal check through the binary: exit 0 on sample_data; exit 3 naming the
-// rotation on a 40 deg sweep; exit 3 naming the unobservable extrinsic on a `field` capture
-// (ground only).
+// rigcal check through the binary: exit 0 on sample_data; exit 3 naming the rotation on a 40 deg
+// sweep (and the config's `check` thresholds, --min-rotation-deg over them); exit 3 naming the
+// unobservable extrinsic on a `field` capture (ground only).
 // Measured: sample 0 (1-sigma <= 0.004 deg / 0.5 mm); 40 deg sweep 3 ("rotation covered only 27 deg
 // about z"); field 3 (every lidar: 1-sigma of yaw ~100 deg, translation x/y ~10 m).
 #include <gtest/gtest.h>
@@ -50,6 +50,21 @@ TEST(Check, FortyDegreeSweepIsNotSufficient) {
   // The turn is about z; what it covered is reported (about 33 deg: 5 steps of 40/6).
   EXPECT_NE(text.find("rotation covered only"), std::string::npos);
   EXPECT_NE(text.find("deg about z; sweep at least 180 deg"), std::string::npos);
+
+  // The thresholds of the config's section `check`: 20 deg is covered, a million planes are not.
+  {
+    std::ofstream cfg(sim + "/config.yaml", std::ios::app);
+    cfg << "check:\n  min_rotation_deg: 20\n  min_planes: 1000000\n";
+  }
+  const std::string log2 = (dir.path / "check2.log").string();
+  EXPECT_EQ(run("check --config " + sim + "/config.yaml", log2), 3) << slurp(log2);
+  const std::string text2 = slurp(log2);
+  EXPECT_EQ(text2.find("rotation covered only"), std::string::npos) << text2;
+  EXPECT_NE(text2.find("plane features found (need 1000000)"), std::string::npos) << text2;
+  // --min-rotation-deg overrides the config's.
+  const std::string log3 = (dir.path / "check3.log").string();
+  EXPECT_EQ(run("check --min-rotation-deg 200 --config " + sim + "/config.yaml", log3), 3) << slurp(log3);
+  EXPECT_NE(slurp(log3).find("deg about z; sweep at least 200 deg"), std::string::npos) << slurp(log3);
 }
 
 TEST(Check, FieldCaptureIsNotSufficient) {

@@ -208,6 +208,10 @@ TEST(Config, DefaultYamlDocumentsTheStructDefaults) {
   expectSame(c.trajectory, RigOdometrySettings{});
   expectSame(c.covariance, CovarianceSettings{});
   expectSame(c.uncertainty, UncertaintySettings{});
+  const CheckThresholds check;
+  EXPECT_EQ(c.check.min_rotation_deg, check.min_rotation_deg);
+  EXPECT_EQ(c.check.min_covisible_features, check.min_covisible_features);
+  EXPECT_EQ(c.check.min_planes, check.min_planes);
   // Every section is written out in the file (a key missing from it would pass the comparison by
   // keeping the default): the dump of the file equals the dump of the defaults apart from the
   // example lidars, and the file names each key the dump names.
@@ -218,6 +222,7 @@ TEST(Config, DefaultYamlDocumentsTheStructDefaults) {
   defaults.trajectory = RigOdometrySettings{};
   defaults.covariance = CovarianceSettings{};
   defaults.uncertainty = UncertaintySettings{};
+  defaults.check = CheckThresholds{};
   EXPECT_EQ(dumpConfig(c), dumpConfig(defaults));
   std::ifstream in(std::string(RIGCAL_SOURCE_DIR) + "/configs/default.yaml");
   std::stringstream file;
@@ -364,6 +369,19 @@ TEST(Config, CalibrateSectionsReachCalibrateSettings) {
   EXPECT_NE(once.find("  rounds: 2\n"), std::string::npos) << once;
 }
 
+TEST(Config, CheckSectionSetsTheThresholds) {
+  const Config c = parseConfig(std::string(kMinimal) + "check:\n  min_rotation_deg: 90.5\n  min_covisible_features: 7\n  min_planes: 0\n",
+                               "config.yaml", "/base");
+  EXPECT_EQ(c.check.min_rotation_deg, 90.5);
+  EXPECT_EQ(c.check.min_covisible_features, 7);
+  EXPECT_EQ(c.check.min_planes, 0);
+  // It parses back from the dump, and calibrate's settings do not depend on it.
+  const Config back = parseConfig(dumpConfig(c), "dump.yaml", "/base");
+  EXPECT_EQ(back.check.min_rotation_deg, 90.5);
+  EXPECT_EQ(back.check.min_covisible_features, 7);
+  EXPECT_EQ(back.check.min_planes, 0);
+}
+
 TEST(Config, CalibrateSectionErrorsNameFileLineAndKey) {
   const std::string m = kMinimal;
   struct Case {
@@ -410,6 +428,13 @@ TEST(Config, CalibrateSectionErrorsNameFileLineAndKey) {
       {m + "covariance:\n  max_stddev_rotation: 0.1\n",
        "covariance.max_stddev_rotation: unknown key (did you mean 'max_stddev_rotation_deg'?)"},
       {m + "covariance: 0.1\n", "config.yaml:5: covariance: expected a map, found '0.1'"},
+      {m + "check:\n  min_planes: -1\n", "config.yaml:6: check.min_planes: expected an integer in [0, 100000000], found -1"},
+      {m + "check:\n  min_rotation_deg: -5\n", "config.yaml:6: check.min_rotation_deg: expected a value in [0, 10000], found -5"},
+      {m + "check: {min_covisible: 3}\n",
+       "config.yaml:5: check.min_covisible: unknown key (did you mean 'min_covisible_features'?)"},
+      // A lidar's noise: its isValid after the keys are read.
+      {"data: sweep\nbase_lidar: top\nlidars:\n  top: {noise: {range_sigma_m: 0}}\n",
+       "lidars.top.noise.range_sigma_m: expected a value in (0, 10], found 0"},
       // The line of the field a cross-field rule names.
       {m + "initial_guess:\n  hand_eye:\n    min_pair_rotation_deg: 30\n    max_pair_rotation_deg: 20\n",
        "config.yaml:8: initial_guess.hand_eye: max_pair_rotation_deg must be in (min_pair_rotation_deg, 180]"},

@@ -141,7 +141,7 @@ Config bindConfig(const YAML::Node& root, const std::string& file, const std::st
   MapReader r(root, "", file);
   if (root.IsNull()) r.fail(root, "empty config: expected at least data, base_lidar and lidars");
   r.known({"data", "poses", "base_lidar", "lidars", "capture", "keyframes", "solver", "association", "initial_guess",
-           "trajectory", "covariance", "uncertainty", "threads"});
+           "trajectory", "covariance", "uncertainty", "check", "threads"});
 
   // `data`: a sweep directory, or one ROS bag (.mcap, .db3, .bag, a rosbag2 folder) or a list of them.
   const YAML::Node data = r.require("data");

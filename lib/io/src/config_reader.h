@@ -253,7 +253,7 @@ void section(MapReader& r, const std::string& key, S& s, Bind bind) {
 inline double radiansOf(double deg) { return deg * M_PI / 180.0; }
 inline double degreesOf(double rad) { return rad * 180.0 / M_PI; }
 
-/// Reads the sections solver, association, initial_guess, trajectory, covariance and uncertainty of the root
+/// Reads the sections solver, association, initial_guess, trajectory, covariance, uncertainty and check of the root
 /// map into c (each absent section keeps its struct defaults), each checked by its isValid.
 void bindCalibrateSections(MapReader& root, Config& c);
 

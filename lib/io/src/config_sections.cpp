@@ -1,6 +1,6 @@
 // The calibrate sections of the config (docs/config.md): solver (ScheduleSettings), association
 // (VoxelSettings), initial_guess (InitialGuessSettings), trajectory (RigOdometrySettings) and
-// covariance (CovarianceSettings) and uncertainty (UncertaintySettings), read into Config and written back by dumpConfig. Keys are the
+// covariance (CovarianceSettings), uncertainty (UncertaintySettings) and check (CheckThresholds), read into Config and written back by dumpConfig. Keys are the
 // struct fields; absent keys keep the struct's in-class default.
 #include <cmath>
 #include <cstddef>
@@ -197,6 +197,13 @@ void bindUncertainty(MapReader& r, UncertaintySettings& s) {
   integerField(r, "resolve_iterations", s.resolve_iterations, 1, 1000);
 }
 
+void bindCheck(MapReader& r, CheckThresholds& s) {
+  r.known({"min_rotation_deg", "min_covisible_features", "min_planes"});
+  r.number("min_rotation_deg", s.min_rotation_deg, 0.0, 1e4);
+  integerField(r, "min_covisible_features", s.min_covisible_features, 0, 100'000'000);
+  integerField(r, "min_planes", s.min_planes, 0, 100'000'000);
+}
+
 // dumpConfig of the calibrate sections: block maps, `indent` spaces deep.
 std::string pad(int indent) { return std::string(static_cast<std::size_t>(indent), ' '); }
 std::string numList(const std::vector<double>& v) {
@@ -242,6 +249,7 @@ void bindCalibrateSections(MapReader& r, Config& c) {
   section(r, "trajectory", c.trajectory, bindTrajectory);
   section(r, "covariance", c.covariance, bindCovariance);
   section(r, "uncertainty", c.uncertainty, bindUncertainty);
+  section(r, "check", c.check, bindCheck);
 }
 
 void dumpCalibrateSections(std::ostringstream& o, const Config& c) {
@@ -322,6 +330,10 @@ void dumpCalibrateSections(std::ostringstream& o, const Config& c) {
     << "\n  consider_elevation_deg: " << num(u.consider_elevation_deg)
     << "\n  consider_azimuth_deg: " << num(u.consider_azimuth_deg)
     << "\n  resolve_iterations: " << u.resolve_iterations << "\n";
+
+  o << "check:\n  min_rotation_deg: " << num(c.check.min_rotation_deg)
+    << "\n  min_covisible_features: " << c.check.min_covisible_features
+    << "\n  min_planes: " << c.check.min_planes << "\n";
 }
 
 }  // namespace rigcal::config_detail

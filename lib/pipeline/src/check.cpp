@@ -9,6 +9,7 @@
 #include "rigcal/core/stages.h"
 #include "rigcal/core/voxel/association.h"
 #include "rigcal/core/error.h"
+#include "rigcal/core/settings/settings_check.h"
 
 namespace rigcal {
 
@@ -37,18 +38,7 @@ Vec3 rotationCoveredDeg(const std::vector<SE3>& T_W_B) {
 }
 
 bool CheckSettings::isValid(std::string* why) const {
-  auto fail = [&](const std::string& m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!(min_rotation_deg >= 0.0 && std::isfinite(min_rotation_deg)))
-    return fail("min_rotation_deg must be >= 0 (is " + std::to_string(min_rotation_deg) + ")");
-  if (min_covisible_features < 0)
-    return fail("min_covisible_features must be >= 0 (is " + std::to_string(min_covisible_features) + ")");
-  if (min_planes < 0) return fail("min_planes must be >= 0 (is " + std::to_string(min_planes) + ")");
-  std::string inner;
-  if (!calibrate.isValid(&inner)) return fail("calibrate." + inner);
-  return true;
+  return CheckThresholds::isValid(why) && detail::SettingsCheck(why).nested(calibrate, "calibrate").ok();
 }
 
 CheckReport checkCapture(Capture capture, const CheckSettings& settings, const LogFn& log) {

@@ -9,8 +9,9 @@
 // Errors: rigcal::Error(kConfig) "<file>:<line>: <key.path>: <what was expected, what was found>",
 // for unknown keys, wrong types, out-of-range values and missing required keys.
 //
-// Sections solver, association, initial_guess, trajectory and covariance fill the CalibrateSettings
-// structs (io::calibrateSettings); after its keys are read each (sub)section's struct isValid is
+// Sections solver, association, initial_guess, trajectory, covariance and uncertainty fill the
+// CalibrateSettings structs (io::calibrateSettings), section check the thresholds of `rigcal check`
+// (CheckThresholds); after its keys are read each (sub)section's struct isValid is
 // called, so a cross-field rule is a config error naming the section.
 //
 // Adding a section: add its settings struct (with defaults) as a member of Config, and one bind
@@ -26,6 +27,7 @@
 #include "rigcal/core/calibrate_settings.h"
 #include "rigcal/core/capture.h"
 #include "rigcal/core/se3.h"
+#include "rigcal/core/settings/check_settings.h"
 #include "rigcal/io/point_file.h"
 
 namespace rigcal {
@@ -71,6 +73,7 @@ struct Config {
   RigOdometrySettings trajectory;   ///< section `trajectory`: initial base trajectory without poses.txt
   CovarianceSettings covariance;    ///< section `covariance`: limits of a trustworthy extrinsic
   UncertaintySettings uncertainty;  ///< section `uncertainty`: the covariance terms measured on the capture
+  CheckThresholds check;            ///< section `check`: what `rigcal check` requires of a capture
   int threads = 0;           ///< worker threads; 0 = all hardware threads
 
   /// The lidar named `name`, or nullptr.

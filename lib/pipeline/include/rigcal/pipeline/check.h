@@ -14,20 +14,15 @@
 #include "rigcal/core/voxel/voxel_settings.h"
 #include "rigcal/core/calibrate_settings.h"
 #include "rigcal/core/capture.h"
+#include "rigcal/core/settings/check_settings.h"
 #include "rigcal/pipeline/capture.h"
 #include "rigcal/pipeline/initial_guess.h"
 
 namespace rigcal {
 
-struct CheckSettings {
-  /// Sweep captures: the base trajectory must turn at least this much about some axis (a turntable
-  /// half-turn) so each lidar sees what the base saw from other headings and the hand-eye motions
-  /// vary [deg]. Static captures have no rotation requirement.
-  double min_rotation_deg = 180.0;
-  /// Each non-base lidar must share at least this many plane features with the base [features].
-  int min_covisible_features = 20;
-  /// Each lidar must see at least this many plane features [features].
-  int min_planes = 20;
+/// The thresholds (min_rotation_deg, min_covisible_features, min_planes: core/settings/
+/// check_settings.h, config section `check`) and the settings calibrate would run with.
+struct CheckSettings : CheckThresholds {
   /// What calibrate would run with: keyframes, trajectory, the 1-sigma limits of a trustworthy
   /// extrinsic (covariance), the association (round 0 of its schedule), the initial guess (for
   /// `auto` and static captures), threads.
