@@ -63,6 +63,8 @@ void bindLidar(MapReader& r, LidarSettings& l) {
       m.number("range_sigma_m", noise.range_sigma_m, 0.0, 10.0, true);
       m.number("angle_sigma_deg", noise.angle_sigma_deg, 0.0, 10.0);
       m.finish();
+      std::string why;
+      if (!noise.isValid(&why)) m.fail(config_detail::fieldNode(n, why.substr(0, why.find(' '))), why);
       l.noise = noise;
     }
   }
@@ -139,7 +141,7 @@ Config bindConfig(const YAML::Node& root, const std::string& file, const std::st
   MapReader r(root, "", file);
   if (root.IsNull()) r.fail(root, "empty config: expected at least data, base_lidar and lidars");
   r.known({"data", "poses", "base_lidar", "lidars", "capture", "keyframes", "solver", "association", "initial_guess",
-           "trajectory", "covariance", "uncertainty", "threads"});
+           "trajectory", "covariance", "uncertainty", "check", "threads"});
 
   // `data`: a sweep directory, or one ROS bag (.mcap, .db3, .bag, a rosbag2 folder) or a list of them.
   const YAML::Node data = r.require("data");

@@ -5,26 +5,14 @@
 #include <fstream>
 
 #include "rigcal/core/error.h"
+#include "markup_escape.h"
 #include "rigcal/io/number_text.h"
 
 namespace rigcal::io {
 
 namespace {
 
-std::string xmlEscape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string xmlEscape(const std::string& s) { return escapeMarkup(s, /*apostrophe=*/true); }
 
 /// A Python string literal (single quotes, backslash escapes).
 std::string pyString(const std::string& s) {
@@ -134,6 +122,7 @@ std::string autowareCalibrationText(const CalibrationResult& r, const Integratio
 
 std::vector<std::string> writeIntegrationFiles(const CalibrationResult& r, const std::string& out_dir,
                                                const IntegrationSettings& s) {
+  if (std::string why; !s.isValid(&why)) throw Error(ErrorKind::kUsage, "invalid settings: " + why);
   const std::filesystem::path dir(out_dir);
   const std::vector<std::pair<std::string, std::string>> files = {
       {(dir / kUrdfFile).string(), urdfText(r, s)},

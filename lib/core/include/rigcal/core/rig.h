@@ -46,6 +46,10 @@ struct RigProblemSettings {
   /// Noise sigma per lidar [m] (the robust scale and the covariance's sigma); empty: kDefaultRangeSigmaM each.
   std::vector<double> noise_sigma_m;
   int num_threads = 1;  ///< threads for the J/H accumulation (reduction is in a fixed order)
+  /// True when gauge_keyframe >= 0, robust is valid, every noise sigma is > 0 and num_threads >= 1;
+  /// else false with the field and the value in *why. The sizes of the per-keyframe and per-lidar
+  /// vectors are checked by RigProblem, which knows M and K.
+  bool isValid(std::string* why = nullptr) const;
 };
 
 /// Squared point-to-feature distances split by lidar, from the cluster coordinates (no points).
@@ -55,6 +59,12 @@ struct ResidualStats {
   std::vector<int> features;       ///< per lidar: features it observes
   double rms(int k) const;         ///< RMS distance of lidar k [m] (0 without points)
 };
+
+/// The left [+] of the step dx on the free blocks of a state: pose_block[j] / ext_block[k] is the
+/// block of keyframe j's pose / lidar k's extrinsic in dx (6 parameters each), or -1 when fixed.
+/// RigProblem::plus, and the bench's per-point problem with the same layout.
+RigState plusFreeBlocks(const RigState& state, const std::vector<int>& pose_block, const std::vector<int>& ext_block,
+                        const Eigen::VectorXd& dx);
 
 class RigProblem {
  public:
