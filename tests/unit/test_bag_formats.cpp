@@ -153,6 +153,36 @@ TEST_P(BagFormats, SelectingOneTopicReturnsOnlyItsMessages) {
   EXPECT_FALSE(bag->next(m));
 }
 
+// BagScanStream::select: a second pass over a subset of the lidars rewinds and returns exactly
+// their scans of the first pass over all, in the same order (the stop-detection passes rely on it).
+TEST_P(BagFormats, ScanStreamSelectRewindsToTheChosenLidars) {
+  std::vector<bag::LidarTopic> lidars;
+  for (const auto& [name, info] : expected_.topics) lidars.push_back({name, {}});
+  ASSERT_GE(lidars.size(), 3u);
+  bag::BagScanStream stream({path()}, lidars);
+  std::vector<std::pair<std::size_t, Scan>> all;
+  std::size_t k = 0;
+  Scan scan;
+  while (stream.next(k, scan)) all.push_back({k, std::move(scan)});
+  EXPECT_EQ(all.size(), expected_.messages.size());
+  for (const std::vector<std::size_t>& subset : std::vector<std::vector<std::size_t>>{{2, 0}, {1}, {}}) {
+    stream.select(subset);
+    std::vector<std::pair<std::size_t, Scan>> want;
+    for (const auto& [lidar, s] : all)
+      if (std::find(subset.begin(), subset.end(), lidar) != subset.end()) want.push_back({lidar, s});
+    std::size_t n = 0;
+    while (stream.next(k, scan)) {
+      ASSERT_LT(n, want.size());
+      EXPECT_EQ(k, want[n].first);
+      EXPECT_EQ(scan.stamp_ns, want[n].second.stamp_ns);
+      EXPECT_TRUE(scan.points == want[n].second.points);
+      EXPECT_EQ(scan.time_s, want[n].second.time_s);
+      ++n;
+    }
+    EXPECT_EQ(n, want.size());
+  }
+}
+
 // A ROS 1 bag whose recorder died before writing the index (index_pos 0, no index section) is
 // scanned once and reads the same.
 TEST_F(BagFormats, Ros1BagWithoutIndexIsScanned) {

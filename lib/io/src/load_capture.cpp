@@ -22,21 +22,6 @@ std::vector<std::string> orderedNames(const Config& config) {
   return names;
 }
 
-void readAll(const Config& config, const LidarFiles& files, LidarRecording* out, const CancelFn& cancelled) {
-  out->scans.reserve(files.files.size());
-  for (const auto& f : files.files) {
-    if (cancelled && cancelled()) throw Error(ErrorKind::kInterrupted, "interrupted while reading " + files.dir);
-    ReadOptions options = config.readOptions(files.name);
-    options.stamp_ns = f.stamp_ns;
-    PointFileResult r = readPointFile(f.path, options);
-    r.scan.stamp_ns = f.stamp_ns;
-    out->points += static_cast<std::int64_t>(r.stats.points_kept);
-    out->dropped += static_cast<std::int64_t>(r.stats.points_read - r.stats.points_kept);
-    out->scans.push_back(std::move(r.scan));
-  }
-  out->files = static_cast<int>(files.files.size());
-}
-
 // The reader's filter (point_file.h) on a decoded bag scan: points at the origin and outside the
 // lidar's range window are dropped; fewer than min_valid_points left is an input error.
 void filterScan(const ReadOptions& o, const std::string& where, Scan* scan, LidarRecording* rec) {
@@ -75,33 +60,6 @@ bag::ScanDecodeOptions decodeOptions(const Config& config) {
   return d;
 }
 
-// Every lidar's scans from the bags, streamed in log-time order (one message decoded at a time).
-void readBags(const Config& config, const std::vector<std::string>& names, const LogFn& log,
-              const CancelFn& cancelled, Capture* cap) {
-  std::vector<bag::LidarTopic> topics;
-  for (const auto& name : names) topics.push_back({config.lidar(name)->topic, decodeOptions(config)});
-  bag::BagScanStream stream(config.bags, topics);
-  std::size_t k = 0;
-  Scan scan;
-  while (stream.next(k, scan)) {
-    if (cancelled && cancelled()) throw Error(ErrorKind::kInterrupted, "interrupted while reading " + config.bags.front());
-    LidarRecording& rec = cap->lidars[k];
-    filterScan(config.readOptions(rec.name), rec.source, &scan, &rec);
-    rec.scans.push_back(std::move(scan));
-    scan = Scan{};
-  }
-  for (LidarRecording& rec : cap->lidars) {
-    std::stable_sort(rec.scans.begin(), rec.scans.end(),
-                     [](const Scan& a, const Scan& b) { return a.stamp_ns < b.stamp_ns; });
-    for (std::size_t i = 1; i < rec.scans.size(); ++i)
-      if (rec.scans[i].stamp_ns == rec.scans[i - 1].stamp_ns)
-        throw Error(ErrorKind::kData, rec.source,
-                    "two messages with header stamp " + std::to_string(rec.scans[i].stamp_ns) + " ns");
-    rec.files = static_cast<int>(rec.scans.size());
-    if (log) log("read " + rec.name + ": " + std::to_string(rec.files) + " scans, " + std::to_string(rec.points) + " points");
-  }
-}
-
 LidarRecording recordingOf(const Config& config, const std::string& name) {
   LidarRecording rec;
   rec.name = name;
@@ -113,37 +71,152 @@ LidarRecording recordingOf(const Config& config, const std::string& name) {
   return rec;
 }
 
-}  // namespace
-
-Capture loadCapture(const Config& config, const LogFn& log, const CancelFn& cancelled) {
-  const std::vector<std::string> names = orderedNames(config);
-  Capture cap;
-  cap.mode = config.capture.mode;
-  cap.source = config.source_path;
-  std::string poses_path = config.poses_path;
-  if (!config.bags.empty()) {
-    for (const auto& name : names) {
-      cap.lidars.push_back(recordingOf(config, name));
-      cap.lidars.back().source = config.bags.front() + " topic " + config.lidar(name)->topic;
-    }
-    readBags(config, names, log, cancelled, &cap);
-  } else {
+// A sweep directory scan by scan: lidar by lidar, each lidar's files in stamp order.
+class SweepScanSource final : public ScanSource {
+ public:
+  SweepScanSource(const Config& config, const std::vector<std::string>& names, const CancelFn& cancelled)
+      : config_(config), cancelled_(cancelled) {
     const SweepListing listing = listSweepDirectory(config.data_dir, names);
-    if (poses_path.empty()) poses_path = listing.poses_path;
     for (const auto& name : names) {
       const auto it = std::find_if(listing.lidars.begin(), listing.lidars.end(),
                                    [&](const LidarFiles& l) { return l.name == name; });
       if (it == listing.lidars.end()) throw Error(ErrorKind::kData, config.data_dir, "no folder for lidar '" + name + "'");
       LidarRecording rec = recordingOf(config, name);
       rec.source = (std::filesystem::path(config.data_dir) / name).lexically_normal().string();
-      readAll(config, *it, &rec, cancelled);
-      if (log) log("read " + name + ": " + std::to_string(rec.files) + " scans, " + std::to_string(rec.points) + " points");
-      cap.lidars.push_back(std::move(rec));
+      skeleton_.lidars.push_back(std::move(rec));
+      files_.push_back(*it);
     }
+    poses_path_ = listing.poses_path;
   }
+  const Capture& skeleton() const override { return skeleton_; }
+  Capture& skeleton() { return skeleton_; }
+  const std::string& posesPath() const { return poses_path_; }
+
+  std::vector<ScanCounts> forEachScan(const std::vector<bool>& wanted, const Sink& sink) override {
+    std::vector<ScanCounts> counts(files_.size());
+    for (std::size_t k = 0; k < files_.size(); ++k) {
+      if (!wanted.at(k)) continue;
+      for (const auto& f : files_[k].files) {
+        if (cancelled_ && cancelled_())
+          throw Error(ErrorKind::kInterrupted, "interrupted while reading " + files_[k].dir);
+        ReadOptions options = config_.readOptions(files_[k].name);
+        options.stamp_ns = f.stamp_ns;
+        PointFileResult r = readPointFile(f.path, options);
+        r.scan.stamp_ns = f.stamp_ns;
+        counts[k].points += static_cast<std::int64_t>(r.stats.points_kept);
+        counts[k].dropped += static_cast<std::int64_t>(r.stats.points_read - r.stats.points_kept);
+        ++counts[k].scans;
+        sink(k, std::move(r.scan));
+      }
+    }
+    return counts;
+  }
+
+ private:
+  const Config& config_;
+  CancelFn cancelled_;
+  Capture skeleton_;
+  std::vector<LidarFiles> files_;
+  std::string poses_path_;
+};
+
+// ROS bags scan by scan, in log-time order over all wanted lidars (one message decoded at a time).
+class BagScanSource final : public ScanSource {
+ public:
+  BagScanSource(const Config& config, const std::vector<std::string>& names, const CancelFn& cancelled)
+      : config_(config), cancelled_(cancelled) {
+    std::vector<bag::LidarTopic> topics;
+    for (const auto& name : names) {
+      topics.push_back({config.lidar(name)->topic, decodeOptions(config)});
+      skeleton_.lidars.push_back(recordingOf(config, name));
+      skeleton_.lidars.back().source = config.bags.front() + " topic " + config.lidar(name)->topic;
+    }
+    stream_ = std::make_unique<bag::BagScanStream>(config.bags, topics);
+  }
+  const Capture& skeleton() const override { return skeleton_; }
+  Capture& skeleton() { return skeleton_; }
+
+  std::vector<ScanCounts> forEachScan(const std::vector<bool>& wanted, const Sink& sink) override {
+    const std::size_t n = skeleton_.lidars.size();
+    std::vector<std::size_t> lidars;
+    for (std::size_t k = 0; k < n; ++k)
+      if (wanted.at(k)) lidars.push_back(k);
+    stream_->select(lidars);
+    std::vector<ScanCounts> counts(n);
+    std::vector<std::vector<std::int64_t>> stamps(n);
+    std::size_t k = 0;
+    Scan scan;
+    while (stream_->next(k, scan)) {
+      if (cancelled_ && cancelled_())
+        throw Error(ErrorKind::kInterrupted, "interrupted while reading " + config_.bags.front());
+      const LidarRecording& rec = skeleton_.lidars[k];
+      LidarRecording tally;
+      filterScan(config_.readOptions(rec.name), rec.source, &scan, &tally);
+      counts[k].points += tally.points;
+      counts[k].dropped += tally.dropped;
+      ++counts[k].scans;
+      stamps[k].push_back(scan.stamp_ns);
+      sink(k, std::move(scan));
+      scan = Scan{};
+    }
+    for (std::size_t j = 0; j < n; ++j) {
+      std::sort(stamps[j].begin(), stamps[j].end());
+      const auto dup = std::adjacent_find(stamps[j].begin(), stamps[j].end());
+      if (dup != stamps[j].end())
+        throw Error(ErrorKind::kData, skeleton_.lidars[j].source,
+                    "two messages with header stamp " + std::to_string(*dup) + " ns");
+    }
+    return counts;
+  }
+
+ private:
+  const Config& config_;
+  CancelFn cancelled_;
+  Capture skeleton_;
+  std::unique_ptr<bag::BagScanStream> stream_;
+};
+
+}  // namespace
+
+std::unique_ptr<ScanSource> openScanSource(const Config& config, const CancelFn& cancelled) {
+  const std::vector<std::string> names = orderedNames(config);
+  std::unique_ptr<ScanSource> source;
+  std::string poses_path = config.poses_path;
+  Capture* skeleton = nullptr;
+  if (!config.bags.empty()) {
+    auto bags = std::make_unique<BagScanSource>(config, names, cancelled);
+    skeleton = &bags->skeleton();
+    source = std::move(bags);
+  } else {
+    auto sweep = std::make_unique<SweepScanSource>(config, names, cancelled);
+    if (poses_path.empty()) poses_path = sweep->posesPath();
+    skeleton = &sweep->skeleton();
+    source = std::move(sweep);
+  }
+  skeleton->mode = config.capture.mode;
+  skeleton->source = config.source_path;
   if (!poses_path.empty() && config.capture.mode != CaptureMode::kStatic) {
-    cap.base_poses = readTumPoses(poses_path);
-    cap.base_poses_source = poses_path;
+    skeleton->base_poses = readTumPoses(poses_path);
+    skeleton->base_poses_source = poses_path;
+  }
+  return source;
+}
+
+Capture loadCapture(const Config& config, const LogFn& log, const CancelFn& cancelled) {
+  const std::unique_ptr<ScanSource> source = openScanSource(config, cancelled);
+  Capture cap = source->skeleton();
+  const std::vector<ScanCounts> counts = source->forEachScan(
+      std::vector<bool>(cap.lidars.size(), true),
+      [&](std::size_t k, Scan&& scan) { cap.lidars[k].scans.push_back(std::move(scan)); });
+  for (std::size_t k = 0; k < cap.lidars.size(); ++k) {
+    LidarRecording& rec = cap.lidars[k];
+    // A bag's messages come in log-time order; the capture holds them in stamp order.
+    std::stable_sort(rec.scans.begin(), rec.scans.end(),
+                     [](const Scan& a, const Scan& b) { return a.stamp_ns < b.stamp_ns; });
+    rec.points = counts[k].points;
+    rec.dropped = counts[k].dropped;
+    rec.files = counts[k].scans;
+    if (log) log("read " + rec.name + ": " + std::to_string(rec.files) + " scans, " + std::to_string(rec.points) + " points");
   }
   return cap;
 }

@@ -48,6 +48,13 @@ bool BagScanStream::next(std::size_t& lidar, Scan& scan) {
   return true;
 }
 
+void BagScanStream::select(const std::vector<std::size_t>& lidars) {
+  Impl& m = *impl_;
+  std::vector<std::size_t> topics;
+  for (const std::size_t k : lidars) topics.push_back(m.topic_of.at(k));
+  m.reader->select(topics);
+}
+
 const TopicInfo& BagScanStream::topic(std::size_t lidar) const {
   return impl_->reader->topics().at(impl_->topic_of.at(lidar));
 }

@@ -32,9 +32,13 @@ class BagScanStream {
   BagScanStream(BagScanStream&&) noexcept;
   BagScanStream& operator=(BagScanStream&&) noexcept;
 
-  /// The next scan of any lidar in log-time order; `lidar` indexes the constructor's list.
-  /// False at the end. Memory: the current chunk(s) and one decoded scan.
+  /// The next scan of any selected lidar in log-time order; `lidar` indexes the constructor's
+  /// list. False at the end. Memory: the current chunk(s) and one decoded scan.
   bool next(std::size_t& lidar, Scan& scan);
+  /// Rewinds to the first message and restricts next() to these lidars (indices into the
+  /// constructor's list; the constructor selects all): one more front-to-back pass over the bags,
+  /// decoding only these topics' messages.
+  void select(const std::vector<std::size_t>& lidars);
   /// The bag's description of lidar i's topic (type, encoding, message count).
   const TopicInfo& topic(std::size_t lidar) const;
   std::size_t lidarCount() const;
