@@ -20,6 +20,7 @@
 #include "rigcal/io/results_io.h"
 #include "rigcal/pipeline/calibrate.h"
 #include "rigcal/pipeline/regress.h"
+#include "read_capture.h"
 #include "regress_output.h"
 
 namespace rigcal::app {
@@ -83,7 +84,7 @@ int runCalibrateOnce(const CalibrateOptions& o) {
     spdlog::info("rigcal calibrate: resolved config\n{}", dumpConfig(config));
     const LogFn log = [](const std::string& m) { spdlog::info("  {}", m); };
     const auto t_read = std::chrono::steady_clock::now();
-    Capture capture = io::loadCapture(config, log, settings.cancelled);
+    Capture capture = readCapture(config, settings, log);
     const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_read).count();
     CalibrationRun run = calibrate(std::move(capture), settings, log);
     run.result.runtime.insert(run.result.runtime.begin(), {"read", read_s});
@@ -138,7 +139,7 @@ std::vector<std::string> rebuildReport(const std::string& out_dir, const std::st
   const Config config = loadConfig(path);
   CalibrateSettings settings = io::calibrateSettings(config);
   settings.num_threads = 1;
-  const KeyframedCapture capture = keyframeCapture(io::loadCapture(config), settings);
+  const KeyframedCapture capture = keyframeCapture(readCapture(config, settings), settings);
   if (capture.keyframe_stamps_ns != result.keyframe_stamps_ns)
     throw Error(ErrorKind::kData, path, "the capture's keyframes differ from those in " + results);
   std::vector<SE3> initial_T_B_L, final_T_B_L;

@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "read_capture.h"
 #include "rigcal/core/error.h"
 #include "rigcal/io/config.h"
 #include "rigcal/io/load_capture.h"
@@ -49,7 +50,7 @@ int runExtract(const ExtractOptions& o) {
   io::checkOutputFolder(o.out, {config.data_dir, config.source_path}, o.force);
   const LogFn log = [](const std::string& m) { spdlog::info("  {}", m); };
   const CalibrateSettings settings = io::calibrateSettings(config);
-  const KeyframedCapture keyframed = keyframeCapture(io::loadCapture(config, log), settings, log);
+  const KeyframedCapture keyframed = keyframeCapture(readCapture(config, settings, log), settings, log);
   const fs::path out = fs::absolute(o.out).lexically_normal();
   const fs::path tmp = out.parent_path() / (out.filename().string() + ".tmp-" + std::to_string(::getpid()));
   std::error_code ec;

@@ -93,22 +93,8 @@ Scan deskewTo(Scan scan, const PoseTrack& track, const SE3& T_B_L, std::int64_t 
   return std::move(r.scan);
 }
 
-Capture integrateDetectedStops(Capture capture, const CalibrateSettings& settings, const LogFn& log,
-                               KeyframeSettings* keyframes) {
-  const StopDetectionSettings& sd = settings.keyframes.stop_detection;
-  StopDetection stops = detectStops(capture, sd, settings.num_threads);
-  const std::size_t base_scans = capture.lidars[0].scans.size();
-  capture = integrateStops(std::move(capture), &stops, sd);
-  if (log) {
-    std::string per_lidar;
-    for (std::size_t k = 0; k < capture.lidars.size(); ++k) {
-      int lo = 1 << 30, hi = 0;
-      for (const auto& s : stops.stops) lo = std::min(lo, s.scans[k]), hi = std::max(hi, s.scans[k]);
-      per_lidar += (k ? ", " : "") + capture.lidars[k].name + " " + std::to_string(lo) + "-" + std::to_string(hi);
-    }
-    log("stop detection (" + stops.motion + "): " + std::to_string(stops.stops.size()) + " stops in " +
-        std::to_string(base_scans) + " base scans; scans integrated per stop: " + per_lidar);
-  }
+// Every integrated stop is a keyframe: each lidar needs a scan in one.
+void stopKeyframes(const Capture& capture, KeyframeSettings* keyframes) {
   for (std::size_t k = 0; k < capture.lidars.size(); ++k)
     if (capture.lidars[k].scans.empty())
       throw Error(ErrorKind::kData, capture.lidars[k].source,
@@ -116,6 +102,16 @@ Capture integrateDetectedStops(Capture capture, const CalibrateSettings& setting
   keyframes->stop_and_go = false;  // every integrated stop is a keyframe
   keyframes->angle_deg = 0.0;
   keyframes->distance_m = 0.0;
+}
+
+Capture integrateDetectedStops(Capture capture, const CalibrateSettings& settings, const LogFn& log,
+                               KeyframeSettings* keyframes) {
+  const StopDetectionSettings& sd = settings.keyframes.stop_detection;
+  StopDetection stops = detectStops(capture, sd, settings.num_threads);
+  const std::size_t base_scans = capture.lidars[0].scans.size();
+  capture = integrateStops(std::move(capture), &stops, sd);
+  if (log) log(describeStops(stops, base_scans, capture));
+  stopKeyframes(capture, keyframes);
   return capture;
 }
 
@@ -126,7 +122,9 @@ KeyframedCapture keyframeCapture(Capture capture, const CalibrateSettings& setti
   // One continuous stop-and-go recording: one integrated scan per lidar and stop, and every stop a
   // keyframe (stop_detection.h).
   KeyframeSettings keyframe_settings = settings.keyframes;
-  if (settings.keyframes.stop_detection.enabled && capture.mode != CaptureMode::kStatic)
+  if (capture.stops_integrated)
+    stopKeyframes(capture, &keyframe_settings);
+  else if (settings.keyframes.stop_detection.enabled && capture.mode != CaptureMode::kStatic)
     capture = integrateDetectedStops(std::move(capture), settings, log, &keyframe_settings);
   KeyframedCapture cap;
   cap.mode = capture.mode;

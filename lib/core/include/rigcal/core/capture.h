@@ -56,6 +56,10 @@ struct Capture {
   std::vector<StampedPose> base_poses;
   std::string base_poses_source;         ///< where base_poses came from, for messages
   std::string source;                    ///< what the capture was loaded from (config path), for messages
+  /// True when the stops of a continuous stop-and-go recording were detected and integrated while
+  /// it was read (pipeline/stop_detection.h streamStops): each scan is one stop's integrated scan
+  /// and keyframeCapture makes each stop a keyframe without detecting again.
+  bool stops_integrated = false;
 };
 
 }  // namespace rigcal

@@ -16,6 +16,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <Eigen/Core>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,6 +24,7 @@
 #include "rigcal/core/calibrate_settings.h"
 #include "rigcal/core/capture.h"
 #include "rigcal/core/scan.h"
+#include "rigcal/core/scan_source.h"
 
 namespace rigcal {
 
@@ -50,12 +52,49 @@ struct StopDetection {
 std::vector<std::pair<std::size_t, std::size_t>> stopRuns(const std::vector<bool>& still_step, std::size_t n_scans,
                                                           int min_scans);
 
+/// What stop detection needs of a scan besides the base scans' downsampled points.
+struct ScanExtent {
+  std::int64_t stamp_ns = 0;
+  std::size_t points = 0;   ///< points in the scan
+  bool timed = false;       ///< has per-point times
+  float last_time_s = 0.f;  ///< its largest per-point time (timed) [s]
+};
+ScanExtent scanExtent(const Scan& scan);
+
+/// True when the motion comes from the capture's base poses (motion poses, or auto with poses).
+bool stopMotionFromPoses(const Capture& capture, const StopDetectionSettings& settings);
+
 /// Measures the base motion and finds the stops of `capture` (base lidar = lidars[0]). Throws
 /// rigcal::Error (kData) when motion = poses and a base scan has no pose, or when there is no stop.
 StopDetection detectStops(const Capture& capture, const StopDetectionSettings& settings, int num_threads = 1);
+/// The same from the base scans' extents in stamp order and, unless the motion comes from the
+/// poses, each base scan voxel-downsampled by settings.voxel_m (icp.h voxelDownsample), in the same
+/// order; `capture` gives the poses and the names for messages (its scans are not read).
+StopDetection detectStops(const Capture& capture, const std::vector<ScanExtent>& base,
+                          const std::vector<Eigen::Matrix3Xf>& downsampled_base, const StopDetectionSettings& settings,
+                          int num_threads = 1);
+
+/// The scans (indices into `scans`, one lidar's extents in stamp order) that `stop` integrates:
+/// those with points lying wholly in its still window, at most max_scans (> 0) of them from the
+/// middle.
+std::vector<std::size_t> stopMembers(const std::vector<ScanExtent>& scans, const DetectedStop& stop,
+                                     const StopDetectionSettings& settings);
 
 /// The capture with every lidar's scans replaced by one integrated scan per detected stop (a lidar
 /// with no scan wholly inside a stop has none there). Base poses and everything else are kept.
 Capture integrateStops(Capture capture, StopDetection* detection, const StopDetectionSettings& settings);
+
+/// detectStops + integrateStops over a recording read scan by scan, in bounded memory, with the
+/// same result bit for bit (capture.stops_integrated is set, for keyframeCapture). Two passes
+/// over the source: the first keeps each lidar's scan extents and the base scans downsampled (or
+/// nothing of them, motion from poses), and finds the stops; the second keeps only the scans the
+/// stops integrate, integrating each stop as soon as its last scan is read. Peak: the downsampled
+/// base scans, then the integrated scans plus one stop's parts, plus what the source holds (one
+/// decoded scan, a bag's current chunk). Logs the counts read and describeStops().
+Capture streamStops(ScanSource& source, const StopDetectionSettings& settings, int num_threads,
+                    StopDetection* detection, const LogFn& log = {});
+
+/// The log line of a detection: stops, base scans, scans integrated per stop and lidar.
+std::string describeStops(const StopDetection& detection, std::size_t base_scans, const Capture& capture);
 
 }  // namespace rigcal
