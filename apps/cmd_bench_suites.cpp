@@ -293,9 +293,12 @@ json readJson(bool quick) {
   for (const auto& f : r.formats) {
     formats.push_back({{"name", f.name}, {"points", f.points}, {"bytes", f.bytes}, {"cpu_s", number(f.cpu_s)},
                        {"wall_s", number(f.wall_s)}, {"points_per_s", number(f.points_per_s)},
-                       {"ratio_to_sweep_directory", number(f.ratio)}, {"checksum", number(f.checksum)}});
+                       {"ratio_to_sweep_directory", number(f.ratio)}, {"checksum", number(f.checksum)},
+                       {"stream_peak_extra_bytes", f.stream_peak_ratio < 0.0 ? json() : number(f.stream_peak_extra_bytes)},
+                       {"keyframe_bytes", number(f.keyframe_bytes)},
+                       {"stream_peak_to_keyframe", f.stream_peak_ratio < 0.0 ? json() : number(f.stream_peak_ratio)}});
     rows.push_back({f.name, f.points, cell(f.bytes / 1e6), cell(f.cpu_s), cell(f.wall_s), cell(f.points_per_s / 1e6),
-                    cell(f.ratio)});
+                    cell(f.ratio), f.stream_peak_ratio < 0.0 ? json() : cell(f.stream_peak_ratio)});
   }
   j["formats"] = formats;
   double worst = 1e300;
@@ -305,12 +308,16 @@ json readJson(bool quick) {
                                        std::to_string(s.points) + " points (x y z intensity time, float32), median of " +
                                        std::to_string(s.repeats) + " alternating passes, 1 thread",
                                    {"input", "points", "size [MB]", "CPU [s]", "wall [s]", "Mpoints/s (CPU)",
-                                    "ratio to sweep directory"},
+                                    "ratio to sweep directory", "streaming peak / keyframe"},
                                    rows)});
   j["notes"] = json::array(
       {"Each pass is a full io::loadCapture from a config (decode, range filter, per-point time), as rigcal "
        "calibrate reads its capture; the files are written once beforehand (PCD by io::writeSweepPcd, the bags by "
        "the benchmark's own writers, bench/src/read_throughput_writers.cpp) and are in the page cache.",
+       "Streaming peak / keyframe: one more pass per format through io::openScanSource, each scan dropped once "
+       "decoded (how the stop-detection passes read a recording): the process's peak resident memory during the pass "
+       "above its resident memory before it (VmHWM after a reset through /proc/self/clear_refs), over one keyframe's "
+       "points as decoded (one scan, 20 bytes a point). '-' where the kernel does not allow the reset.",
        "Compressed chunks (zstd, lz4, bz2) are not in this table: their writers are the Python packages of the "
        "tests (tests/benchmarks/bench_bag_read.cpp reads those)."});
   j["total_s"] = number(r.total_s);

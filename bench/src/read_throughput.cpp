@@ -1,8 +1,11 @@
+#include <malloc.h>
 #include <time.h>
 
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <memory>
 #include <random>
 #include <unistd.h>
 
@@ -58,6 +61,38 @@ std::size_t sizeOnDisk(const fs::path& p) {
   return n;
 }
 
+// A line "<key>: N kB" of /proc/self/status [bytes]; -1 when absent.
+double procStatusBytes(const std::string& key) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind(key + ":", 0) == 0) return 1024.0 * std::stod(line.substr(key.size() + 1));
+  return -1.0;
+}
+
+// Resets the process's peak resident set size (VmHWM) to its current one (Linux >= 4.0).
+bool resetPeakRss() {
+  std::ofstream f("/proc/self/clear_refs");
+  f << "5";
+  f.flush();
+  return static_cast<bool>(f);
+}
+
+// The peak resident memory a streaming pass over `config` adds [bytes], -1 when not measurable:
+// every scan is decoded and filtered as loadCapture reads it, then dropped.
+double streamPeakExtraBytes(const Config& config, std::size_t* points) {
+  malloc_trim(0);  // free heap pages back to the system: the pass must touch new pages to grow
+  const double before = procStatusBytes("VmRSS");
+  if (before < 0.0 || !resetPeakRss()) return -1.0;
+  *points = 0;
+  {
+    const std::unique_ptr<ScanSource> source = io::openScanSource(config);
+    source->forEachScan({true}, [&](std::size_t, Scan&& scan) { *points += scan.size(); });
+  }
+  const double peak = procStatusBytes("VmHWM");
+  return peak < 0.0 ? -1.0 : std::max(0.0, peak - before);
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
@@ -98,6 +133,18 @@ ReadSuiteResult runReadSuite(const ReadSuiteSettings& settings) {
     inputs.push_back({name, p, "data: " + p.string() + "\n" + lidar + ", topic: /lidar/points}\n"});
   }
 
+  // Peak memory of one streaming pass per format, before the timed passes (whose freed scans the
+  // allocator could otherwise hand back without touching new pages). The files are in the page
+  // cache, which is not resident memory of the process.
+  std::vector<double> stream_peak(inputs.size(), -1.0);
+  for (std::size_t f = 0; f < inputs.size(); ++f) {
+    const Config config = parseConfig(inputs[f].yaml, "bench-read.yaml", dir.string());
+    std::size_t streamed = 0;
+    stream_peak[f] = streamPeakExtraBytes(config, &streamed);
+    if (streamed != static_cast<std::size_t>(settings.scans) * static_cast<std::size_t>(settings.points))
+      throw Error(ErrorKind::kData, inputs[f].path.string(),
+                  "the streaming pass read " + std::to_string(streamed) + " points, not every point written");
+  }
   // Passes alternate over the formats (format 0, 1, 2, 3, 0, 1, ...), each a full io::loadCapture:
   // what `rigcal calibrate` does to read the capture (decode, range filter, per-point time).
   std::vector<std::vector<double>> cpu(inputs.size()), wall(inputs.size());
@@ -131,6 +178,9 @@ ReadSuiteResult runReadSuite(const ReadSuiteSettings& settings) {
     run.cpu_s = median(cpu[f]);
     run.wall_s = median(wall[f]);
     run.points_per_s = run.cpu_s > 0.0 ? double(run.points) / run.cpu_s : 0.0;
+    run.keyframe_bytes = 20.0 * double(settings.points);
+    run.stream_peak_extra_bytes = stream_peak[f];
+    run.stream_peak_ratio = stream_peak[f] < 0.0 ? -1.0 : stream_peak[f] / run.keyframe_bytes;
     r.formats.push_back(run);
   }
   for (auto& f : r.formats) f.ratio = r.formats.front().points_per_s > 0 ? f.points_per_s / r.formats.front().points_per_s : 0.0;

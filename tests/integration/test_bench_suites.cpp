@@ -128,6 +128,15 @@ TEST(BenchSuites, ReadQuick) {
     EXPECT_EQ(num(f, "/points"_json_pointer), scans * per_scan) << f["name"];
     EXPECT_NEAR(num(f, "/checksum"_json_pointer), checksum, 1e-9 * std::abs(checksum)) << f["name"];
     EXPECT_GT(num(f, "/points_per_s"_json_pointer), 0.0) << f["name"];
+    // The streaming pass never holds the recording (`scans` keyframes): a bag reader the message
+    // being decoded and the decoded scan (about 2 keyframes here, 20 bytes a point either way),
+    // the PCD reader also the file and its columns. Null where the kernel refuses to reset the
+    // peak RSS.
+    if (!f["stream_peak_to_keyframe"].is_null()) {
+      const double ratio = num(f, "/stream_peak_to_keyframe"_json_pointer);
+      EXPECT_GT(ratio, 0.0) << f["name"];
+      EXPECT_LT(ratio, &f == &j["formats"][0] ? 0.8 * scans : 3.0) << f["name"];
+    }
   }
   EXPECT_TRUE(std::isfinite(num(j, "/min_ratio_bag_to_sweep_directory"_json_pointer)));
 }

@@ -31,6 +31,16 @@ struct ReadFormatRun {
   /// sum over the points read of x + 2 y + 3 z + 4 time + stamp offset: equal for every format
   /// when each reads the same points
   double checksum = 0.0;
+  /// The streaming read (io::openScanSource, each scan dropped once decoded, as the stop-detection
+  /// passes read): the process's peak resident memory during the pass above its resident memory
+  /// before it (VmHWM reset through /proc/self/clear_refs, then VmHWM - VmRSS) [bytes]; -1 when the
+  /// kernel does not allow the reset (not measured).
+  double stream_peak_extra_bytes = -1.0;
+  /// One keyframe's points as decoded: one scan of settings.points points, 20 bytes a point
+  /// (x y z, intensity, time as float32) [bytes].
+  double keyframe_bytes = 0.0;
+  /// stream_peak_extra_bytes / keyframe_bytes (-1: not measured) [-]
+  double stream_peak_ratio = -1.0;
 };
 
 struct ReadSuiteResult {

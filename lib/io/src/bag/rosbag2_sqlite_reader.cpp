@@ -24,6 +24,9 @@ class SqliteReader final : public BagReader {
       sqlite3_close_v2(db_);
       throw Error(ErrorKind::kData, path_, "cannot open the SQLite database (" + why + ")");
     }
+    // A small page cache (the default is 2 MiB): messages are read once, in order, and a blob larger
+    // than the cache passes through it anyway; the streaming bound counts what the reader holds.
+    sqlite3_exec(db_, "PRAGMA cache_size = -256", nullptr, nullptr, nullptr);
     try {
       readTopics();
     } catch (...) {
