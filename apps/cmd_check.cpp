@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "commands.h"
+#include "read_capture.h"
 #include "rigcal/io/config.h"
 #include "rigcal/io/load_capture.h"
 #include "rigcal/core/error.h"
@@ -42,7 +43,7 @@ int runCheck(const CheckOptions& o) {
     settings.calibrate = io::calibrateSettings(config);
     if (o.threads > 0) settings.calibrate.num_threads = o.threads;
     const LogFn log = [](const std::string& m) { spdlog::info("  {}", m); };
-    const CheckReport r = checkCapture(io::loadCapture(config, log), settings, log);
+    const CheckReport r = checkCapture(readCapture(config, settings.calibrate, log), settings, log);
     // The verdict is the command's output: printed even with --quiet.
     spdlog::warn("\n{}", formatCheckReport(r));
     return r.sufficient ? kOk : kUntrustworthy;
