@@ -138,7 +138,7 @@ Config bindConfig(const YAML::Node& root, const std::string& file, const std::st
   c.source_path = file;
   MapReader r(root, "", file);
   if (root.IsNull()) r.fail(root, "empty config: expected at least data, base_lidar and lidars");
-  r.known({"data", "poses", "base_lidar", "lidars", "capture", "keyframes", "solver", "association", "initial_guess",
+  r.known({"data", "poses", "poses_topic", "base_lidar", "lidars", "capture", "keyframes", "solver", "association", "initial_guess",
            "trajectory", "covariance", "uncertainty", "threads"});
 
   // `data`: a sweep directory, or one ROS bag (.mcap, .db3, .bag, a rosbag2 folder) or a list of them.
@@ -168,6 +168,12 @@ Config bindConfig(const YAML::Node& root, const std::string& file, const std::st
     std::string poses;
     r.text("poses", poses);
     if (!poses.empty()) c.poses_path = resolve(poses);
+  }
+  if (r.has("poses_topic")) {
+    r.text("poses_topic", c.poses_topic);
+    if (c.bags.empty() && !c.poses_topic.empty())
+      r.fail(r.constNode()["poses_topic"], "a pose topic is read from a ROS bag, but `data` is a sweep directory",
+             "poses_topic");
   }
 
   const YAML::Node base = r.require("base_lidar");
@@ -270,6 +276,7 @@ std::string dumpConfig(const Config& c) {
     for (const auto& b : c.bags) o << "  - " << b << "\n";
   }
   if (!c.poses_path.empty()) o << "poses: " << c.poses_path << "\n";
+  if (!c.poses_topic.empty()) o << "poses_topic: " << c.poses_topic << "\n";
   o << "base_lidar: " << c.base_lidar << "\nlidars:\n";
   for (const auto& l : c.lidars) {
     o << "  " << l.name << ":\n    initial_extrinsic: ";

@@ -7,6 +7,7 @@
 
 #include "rigcal/core/error.h"
 #include "rigcal/io/bag/bag_scans.h"
+#include "rigcal/io/bag/pose_messages.h"
 #include "rigcal/io/point_file.h"
 #include "rigcal/io/sweep_dir.h"
 #include "rigcal/io/tum_poses.h"
@@ -198,6 +199,10 @@ std::unique_ptr<ScanSource> openScanSource(const Config& config, const CancelFn&
   if (!poses_path.empty() && config.capture.mode != CaptureMode::kStatic) {
     skeleton->base_poses = readTumPoses(poses_path);
     skeleton->base_poses_source = poses_path;
+  }
+  if (!config.poses_topic.empty() && config.capture.mode != CaptureMode::kStatic) {
+    skeleton->motion_poses = bag::readBagPoses(config.bags, config.poses_topic);
+    skeleton->motion_poses_source = config.bags.front() + " topic " + config.poses_topic;
   }
   return source;
 }

@@ -69,13 +69,16 @@ void lidarSteps(const std::vector<Eigen::Matrix3Xf>& down, int num_threads, Stop
 }
 
 void poseSteps(const Capture& capture, const std::vector<ScanExtent>& base, StopDetection* d) {
-  const PoseTrack track = poseTrackOf(capture.base_poses);
-  if (track.empty()) throw Error(ErrorKind::kData, capture.base_poses_source, "stamps are not increasing");
+  const bool motion = !capture.motion_poses.empty();
+  const std::vector<StampedPose>& poses = motion ? capture.motion_poses : capture.base_poses;
+  const std::string& source = motion ? capture.motion_poses_source : capture.base_poses_source;
+  const PoseTrack track = poseTrackOf(poses);
+  if (track.empty()) throw Error(ErrorKind::kData, source, "stamps are not increasing");
   std::vector<SE3> T;
   for (const ScanExtent& s : base) {
     const std::optional<SE3> p = track.at(s.stamp_ns, 50'000'000);
     if (!p)
-      throw Error(ErrorKind::kData, capture.base_poses_source,
+      throw Error(ErrorKind::kData, source,
                   "stop detection: no pose near base scan stamp " + std::to_string(s.stamp_ns));
     T.push_back(*p);
   }
@@ -171,7 +174,7 @@ StopDetection detectStops(const Capture& capture, const std::vector<ScanExtent>&
   const std::size_t steps = base.size() - 1;
   d.step_rotation_deg.assign(steps, 0.0);
   d.step_translation_m.assign(steps, 0.0);
-  if (settings.motion == StopMotionSource::kPoses && capture.base_poses.empty())
+  if (settings.motion == StopMotionSource::kPoses && capture.base_poses.empty() && capture.motion_poses.empty())
     throw Error(ErrorKind::kData, capture.source,
                 "stop detection: keyframes.stop_detection.motion is poses but the capture has no base poses");
   if (stopMotionFromPoses(capture, settings)) {
@@ -216,7 +219,7 @@ StopDetection detectStops(const Capture& capture, const std::vector<ScanExtent>&
 
 bool stopMotionFromPoses(const Capture& capture, const StopDetectionSettings& settings) {
   return settings.motion == StopMotionSource::kPoses ||
-         (settings.motion == StopMotionSource::kAuto && !capture.base_poses.empty());
+         (settings.motion == StopMotionSource::kAuto && (!capture.base_poses.empty() || !capture.motion_poses.empty()));
 }
 
 StopDetection detectStops(const Capture& capture, const StopDetectionSettings& settings, int num_threads) {

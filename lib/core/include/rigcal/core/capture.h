@@ -55,6 +55,11 @@ struct Capture {
   /// Initial base poses T_W_B (poses.txt); empty: rigcal estimates the trajectory.
   std::vector<StampedPose> base_poses;
   std::string base_poses_source;         ///< where base_poses came from, for messages
+  /// Poses of a rig frame used only to tell still from moving (stop detection, `poses_topic`);
+  /// empty: stop detection uses base_poses. Any frame rigid on the rig: only the size of each
+  /// step between scans matters.
+  std::vector<StampedPose> motion_poses;
+  std::string motion_poses_source;       ///< where motion_poses came from, for messages
   std::string source;                    ///< what the capture was loaded from (config path), for messages
   /// True when the stops of a continuous stop-and-go recording were detected and integrated while
   /// it was read (pipeline/stop_detection.h streamStops): each scan is one stop's integrated scan

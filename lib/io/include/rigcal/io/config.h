@@ -61,6 +61,9 @@ struct Config {
   std::vector<std::string> bags;
   /// Key `poses`: a TUM file of initial base poses; "" = the sweep directory's poses.txt if any.
   std::string poses_path;
+  /// Key `poses_topic`, ROS bags only: a geometry_msgs/PoseStamped or nav_msgs/Odometry topic whose
+  /// poses tell stop detection still from moving (Capture::motion_poses); "" = none.
+  std::string poses_topic;
   std::string base_lidar;    ///< key `base_lidar`
   std::vector<LidarSettings> lidars;  ///< key `lidars`, in file order
   CaptureSettings capture;

@@ -61,7 +61,8 @@ struct ScanExtent {
 };
 ScanExtent scanExtent(const Scan& scan);
 
-/// True when the motion comes from the capture's base poses (motion poses, or auto with poses).
+/// True when the motion comes from poses (motion poses, or auto with poses): the capture's
+/// motion_poses when it has them (a pose topic), else its base poses.
 bool stopMotionFromPoses(const Capture& capture, const StopDetectionSettings& settings);
 
 /// Measures the base motion and finds the stops of `capture` (base lidar = lidars[0]). Throws
