@@ -165,7 +165,8 @@ TEST(Keyframes, StaticCaptureKeepsEveryLidarsFrame) {
     capture.lidars.push_back(l);
   }
   const Capture read = capture;
-  const KeyframedCapture k = keyframeCapture(std::move(capture), CalibrateSettings{});
+  const CalibrateSettings settings;
+  const KeyframedCapture k = keyframeCapture(std::move(capture), settings);
   ASSERT_EQ(k.keyframe_stamps_ns.size(), 1u);
   ASSERT_EQ(k.lidars.size(), 3u);
   for (std::size_t i = 0; i < k.lidars.size(); ++i) {
