@@ -109,3 +109,20 @@ TEST(StaticSearch, RecoversTheExtrinsicFromAGuessThirtyFiveDegreesOff) {
   EXPECT_LT(angle, 0.5);
   EXPECT_LT(d.translation().norm(), 0.05);
 }
+
+// The candidate searches run on the configured threads and pick in candidate order: the result
+// is the same to the bit for any thread count.
+TEST(StaticSearch, ResultDoesNotDependOnTheThreadCount) {
+  const SE3 guess = makeSE3(expSO3(Vec3(1, 1, 0).normalized() * (35.0 * kDeg)) * kTruth.linear(),
+                            kTruth.translation() + Vec3(0.2, -0.2, 0.1));
+  const KeyframedCapture cap = staticCapture(kTruth, guess);
+  const InitialGuessSettings s;
+  const LidarInitialGuess one = estimateInitialExtrinsic(cap, 1, guess, s, {}, 1);
+  ASSERT_TRUE(one.ok) << one.message;
+  for (const int threads : {2, 3}) {
+    const LidarInitialGuess many = estimateInitialExtrinsic(cap, 1, guess, s, {}, threads);
+    ASSERT_TRUE(many.ok) << many.message;
+    EXPECT_TRUE(many.T_B_L.matrix() == one.T_B_L.matrix()) << threads << " threads";
+    EXPECT_EQ(many.score, one.score) << threads << " threads";
+  }
+}

@@ -1,4 +1,4 @@
-// A real re-capture of an unchanged rig (issue 16): mlcc-scene2's 12 stops split into the even and
+// A real re-capture of an unchanged rig: mlcc-scene2's 12 stops split into the even and
 // the odd stops, calibrated as two captures from the config's start. `rigcal regress`'s comparison
 // (compareLidar) of the two must not find a move by the sigma test: the Mahalanobis distance of
 // their difference <= sqrt(16.8) = 4.1 (6 dof, 99 %) for L0 and L2, under the covariance that

@@ -1,5 +1,5 @@
 // ctest-labels: slow
-// Consistency of the reported covariance on the realistic simulator (issue 16): Monte Carlo over
+// Consistency of the reported covariance on the realistic simulator: Monte Carlo over
 // seeds of `rigcal simulate --errors realistic` + `rigcal calibrate` on the two rigs of
 // configs/rigs, NEES = d^T Sigma^-1 d of every lidar's error against the truth. The reported
 // covariance must have mean NEES / 6 in [0.5, 1.5] and >= 97 % of the runs within chi^2(6, 99 %)
