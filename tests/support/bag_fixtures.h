@@ -29,21 +29,25 @@ struct ExpectedBag {
   std::vector<ExpectedMessage> messages;                                ///< in write order
 };
 
-/// The fixture directory, written if absent; an empty string after a FAIL.
-inline std::string bagFixtureDir() {
+/// A fixture directory written by tests/fixtures/<writer> (one of the Python writers), written
+/// if absent (recognised by its expected.txt); an empty string after a FAIL.
+inline std::string writtenFixtureDir(const std::string& dir_path, const std::string& writer) {
   namespace fs = std::filesystem;
-  const fs::path dir = RIGCAL_BAG_FIXTURES;
+  const fs::path dir = dir_path;
   if (fs::exists(dir / "expected.txt")) return dir.string();
-  const std::string cmd = std::string(RIGCAL_PYTHON) + " " + RIGCAL_SOURCE_DIR + "/tests/fixtures/write_bags.py " +
+  const std::string cmd = std::string(RIGCAL_PYTHON) + " " + RIGCAL_SOURCE_DIR + "/tests/fixtures/" + writer + " " +
                           dir.string() + " 2>&1";
   const int rc = std::system(cmd.c_str());
   if (rc != 0 || !fs::exists(dir / "expected.txt")) {
-    ADD_FAILURE() << "the bag fixture writer failed (exit " << rc << "): `" << cmd
+    ADD_FAILURE() << "the fixture writer " << writer << " failed (exit " << rc << "): `" << cmd
                   << "`; install its Python packages with scripts/install-test-deps.sh";
     return {};
   }
   return dir.string();
 }
+
+/// The bag fixture directory (tests/fixtures/write_bags.py).
+inline std::string bagFixtureDir() { return writtenFixtureDir(RIGCAL_BAG_FIXTURES, "write_bags.py"); }
 
 inline ExpectedBag readExpected(const std::string& dir) {
   ExpectedBag e;

@@ -17,6 +17,7 @@
 #include "rigcal/io/config.h"
 #include "rigcal/io/load_capture.h"
 #include "rigcal/pipeline/stop_detection.h"
+#include "support/bag_fixtures.h"
 
 using namespace rigcal;
 
@@ -28,18 +29,7 @@ struct Expected {
 };
 
 std::string fixtureDir() {
-  namespace fs = std::filesystem;
-  const fs::path dir = std::string(RIGCAL_BAG_FIXTURES) + "_poses";
-  if (fs::exists(dir / "expected.txt")) return dir.string();
-  const std::string cmd = std::string(RIGCAL_PYTHON) + " " + RIGCAL_SOURCE_DIR + "/tests/fixtures/write_pose_bags.py " +
-                          dir.string() + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0 || !fs::exists(dir / "expected.txt")) {
-    ADD_FAILURE() << "the pose fixture writer failed (exit " << rc << "): `" << cmd
-                  << "`; install its Python packages with scripts/install-test-deps.sh";
-    return {};
-  }
-  return dir.string();
+  return rigcal::test::writtenFixtureDir(std::string(RIGCAL_BAG_FIXTURES) + "_poses", "write_pose_bags.py");
 }
 
 Expected readExpected(const std::string& dir) {

@@ -13,8 +13,10 @@
 #include "rigcal/core/error.h"
 #include "rigcal/pipeline/stop_detection.h"
 #include "rigcal/sim/simulator.h"
+#include "support/recorded_sweep.h"
 
 using namespace rigcal;
+using rigcal::test::recordedSweep;
 
 namespace {
 
@@ -37,23 +39,6 @@ void expectOneStopPerWindow(const std::vector<DetectedStop>& found,
     EXPECT_GE(found[j].stamp_ns, found[j].from_ns) << "stop " << j;
     EXPECT_LT(found[j].stamp_ns, found[j].to_ns) << "stop " << j;
   }
-}
-
-sim::SimulationSettings recordedSweep(int stops, double step_deg) {
-  sim::SimulationSettings s;
-  std::string why;
-  s.rig = sim::selectLidars(sim::builtinRig("car-roof-4"), "", {"right", "rear"}, &why);
-  s.scene.kind = sim::SceneKind::kRoom;
-  s.sweep.mode = sim::SweepMode::kStopAndGo;
-  s.sweep.record_between_stops = true;
-  s.sweep.stops = stops;
-  s.sweep.sweep_angle_deg = stops * step_deg;
-  s.sweep.stop_interval_s = 1.0;
-  s.sweep.move_s = 0.4;
-  s.sweep.wobble_deg = 1.0;
-  s.seed = 11;
-  s.num_threads = 2;
-  return s;
 }
 
 Capture captureOf(sim::SimulationResult sim, bool with_poses) {

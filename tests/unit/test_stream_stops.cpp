@@ -13,6 +13,7 @@
 
 #include "rigcal/pipeline/stop_detection.h"
 #include "rigcal/sim/simulator.h"
+#include "support/recorded_sweep.h"
 
 // Every operator new of this binary counts its bytes: live and the peak since resetPeak().
 namespace {
@@ -46,25 +47,9 @@ void operator delete(void* p, std::size_t) noexcept { countedFree(p); }
 void operator delete[](void* p, std::size_t) noexcept { countedFree(p); }
 
 using namespace rigcal;
+using rigcal::test::recordedSweep;
 
 namespace {
-
-sim::SimulationSettings recordedSweep(int stops, double step_deg) {
-  sim::SimulationSettings s;
-  std::string why;
-  s.rig = sim::selectLidars(sim::builtinRig("car-roof-4"), "", {"right", "rear"}, &why);
-  s.scene.kind = sim::SceneKind::kRoom;
-  s.sweep.mode = sim::SweepMode::kStopAndGo;
-  s.sweep.record_between_stops = true;
-  s.sweep.stops = stops;
-  s.sweep.sweep_angle_deg = stops * step_deg;
-  s.sweep.stop_interval_s = 1.0;
-  s.sweep.move_s = 0.4;
-  s.sweep.wobble_deg = 1.0;
-  s.seed = 11;
-  s.num_threads = 2;
-  return s;
-}
 
 const Capture& recorded() {
   static const Capture c = [] {
