@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "rigcal/core/capture.h"
 #include "rigcal/sim/simulator.h"
 
 namespace rigcal::test {
@@ -23,6 +24,24 @@ inline sim::SimulationSettings recordedSweep(int stops, double step_deg) {
   s.seed = 11;
   s.num_threads = 2;
   return s;
+}
+
+/// The simulated recording as a capture read whole (every scan of every lidar, with the reader's
+/// counts), with the true base poses when with_poses.
+inline Capture captureOf(sim::SimulationResult sim, bool with_poses) {
+  Capture c;
+  for (auto& l : sim.lidars) {
+    LidarRecording r;
+    r.name = l.name;
+    r.scans = std::move(l.scans);
+    r.source = "sim/" + l.name;
+    for (const Scan& s : r.scans) r.points += static_cast<std::int64_t>(s.size());
+    r.files = static_cast<int>(r.scans.size());
+    c.lidars.push_back(std::move(r));
+  }
+  if (with_poses) c.base_poses = sim.poses;
+  c.source = "sim";
+  return c;
 }
 
 }  // namespace rigcal::test

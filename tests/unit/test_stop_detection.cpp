@@ -16,6 +16,7 @@
 #include "support/recorded_sweep.h"
 
 using namespace rigcal;
+using rigcal::test::captureOf;
 using rigcal::test::recordedSweep;
 
 namespace {
@@ -39,20 +40,6 @@ void expectOneStopPerWindow(const std::vector<DetectedStop>& found,
     EXPECT_GE(found[j].stamp_ns, found[j].from_ns) << "stop " << j;
     EXPECT_LT(found[j].stamp_ns, found[j].to_ns) << "stop " << j;
   }
-}
-
-Capture captureOf(sim::SimulationResult sim, bool with_poses) {
-  Capture c;
-  for (auto& l : sim.lidars) {
-    LidarRecording r;
-    r.name = l.name;
-    r.scans = std::move(l.scans);
-    r.source = "sim/" + l.name;
-    c.lidars.push_back(std::move(r));
-  }
-  if (with_poses) c.base_poses = sim.poses;
-  c.source = "sim";
-  return c;
 }
 
 }  // namespace

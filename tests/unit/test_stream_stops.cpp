@@ -52,21 +52,7 @@ using rigcal::test::recordedSweep;
 namespace {
 
 const Capture& recorded() {
-  static const Capture c = [] {
-    sim::SimulationResult sim = sim::simulate(recordedSweep(4, 12.0));
-    Capture c;
-    for (auto& l : sim.lidars) {
-      LidarRecording r;
-      r.name = l.name;
-      r.scans = std::move(l.scans);
-      r.source = "sim/" + l.name;
-      for (const Scan& s : r.scans) r.points += static_cast<std::int64_t>(s.size());
-      r.files = static_cast<int>(r.scans.size());
-      c.lidars.push_back(std::move(r));
-    }
-    c.source = "sim";
-    return c;
-  }();
+  static const Capture c = rigcal::test::captureOf(sim::simulate(recordedSweep(4, 12.0)), false);
   return c;
 }
 
