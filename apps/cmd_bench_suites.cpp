@@ -318,8 +318,8 @@ json readJson(bool quick) {
        "decoded (how the stop-detection passes read a recording): the process's peak resident memory during the pass "
        "above its resident memory before it (VmHWM after a reset through /proc/self/clear_refs), over one keyframe's "
        "points as decoded (one scan, 20 bytes a point). '-' where the kernel does not allow the reset.",
-       "Compressed chunks (zstd, lz4, bz2) are not in this table: their writers are the Python packages of the "
-       "tests (tests/benchmarks/bench_bag_read.cpp reads those)."});
+       "Compressed chunks: one chunk per scan, compressed whole by libzstd (level 3), liblz4 (LZ4 frame, default "
+       "preferences) or libbz2 (block size 9)."});
   j["total_s"] = number(r.total_s);
   return j;
 }

@@ -121,14 +121,24 @@ ReadSuiteResult runReadSuite(const ReadSuiteSettings& settings) {
       throw Error(ErrorKind::kData, error);
   const std::string lidar = "base_lidar: lidar\nlidars:\n  lidar: {min_range_m: 0.3, max_range_m: 200";
   inputs.push_back({"sweep directory (binary PCD)", dir / "sweep", "data: " + (dir / "sweep").string() + "\n" + lidar + "}\n"});
-  const std::vector<std::pair<std::string, std::string>> bags = {
-      {"MCAP (uncompressed chunks, no summary)", "bench.mcap"}, {"ROS 1 bag (uncompressed chunks, no index)", "bench.bag"},
-      {"rosbag2 SQLite (.db3)", "bench.db3"}};
-  for (const auto& [name, file] : bags) {
+  struct Bag {
+    const char* name;
+    const char* file;
+    const char* compression;  ///< the chunks' (MCAP: "" = uncompressed; ROS 1: "none"); "" for SQLite
+  };
+  const Bag bags[] = {{"MCAP (uncompressed chunks, no summary)", "bench.mcap", ""},
+                      {"ROS 1 bag (uncompressed chunks, no index)", "bench.bag", "none"},
+                      {"rosbag2 SQLite (.db3)", "bench.db3", ""},
+                      {"MCAP (zstd chunks, no summary)", "bench_zstd.mcap", "zstd"},
+                      {"MCAP (lz4 chunks, no summary)", "bench_lz4.mcap", "lz4"},
+                      {"ROS 1 bag (bz2 chunks, no index)", "bench_bz2.bag", "bz2"},
+                      {"ROS 1 bag (lz4 chunks, no index)", "bench_lz4.bag", "lz4"}};
+  for (const auto& [name, file, compression] : bags) {
     const fs::path p = dir / file;
-    const std::string e = file == "bench.mcap" ? writeBenchMcap(p.string(), scans)
-                          : file == "bench.bag" ? writeBenchRos1(p.string(), scans)
-                                                : writeBenchRosbag2(p.string(), scans);
+    const std::string ext = p.extension().string();
+    const std::string e = ext == ".mcap" ? writeBenchMcap(p.string(), scans, compression)
+                          : ext == ".bag" ? writeBenchRos1(p.string(), scans, compression)
+                                          : writeBenchRosbag2(p.string(), scans);
     if (!e.empty()) throw Error(ErrorKind::kData, e);
     inputs.push_back({name, p, "data: " + p.string() + "\n" + lidar + ", topic: /lidar/points}\n"});
   }
@@ -145,7 +155,7 @@ ReadSuiteResult runReadSuite(const ReadSuiteSettings& settings) {
       throw Error(ErrorKind::kData, inputs[f].path.string(),
                   "the streaming pass read " + std::to_string(streamed) + " points, not every point written");
   }
-  // Passes alternate over the formats (format 0, 1, 2, 3, 0, 1, ...), each a full io::loadCapture:
+  // Passes alternate over the formats (format 0, 1, ..., 7, 0, 1, ...), each a full io::loadCapture:
   // what `rigcal calibrate` does to read the capture (decode, range filter, per-point time).
   std::vector<std::vector<double>> cpu(inputs.size()), wall(inputs.size());
   std::vector<std::size_t> points(inputs.size(), 0);

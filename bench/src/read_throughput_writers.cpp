@@ -2,8 +2,13 @@
 // specifications the readers cite: MCAP Format Specification v0 (https://mcap.dev/spec), ROS 1 bag
 // v2.0 (http://wiki.ros.org/Bags/Format/2.0), the rosbag2 sqlite3 storage schema; messages are
 // sensor_msgs/PointCloud2 in ROS 2 CDR (little-endian, XCDR1 alignment) or ROS 1 serialisation.
-// No CRCs (0 = not set), no index or summary: the readers scan such files once.
+// No CRCs (0 = not set), no index or summary: the readers scan such files once. Compressed chunks
+// are whole zstd frames (RFC 8878), LZ4 frames (MCAP "lz4" and ROS 1 "lz4", the roslz4 stream) or
+// bzip2 streams (ROS 1 "bz2"), from libzstd, liblz4 and libbz2.
+#include <bzlib.h>
+#include <lz4frame.h>
 #include <sqlite3.h>
+#include <zstd.h>
 
 #include <cstdint>
 #include <cstring>
@@ -124,6 +129,34 @@ std::string writeFile(const std::string& path, const Bytes& bytes) {
   return f ? "" : path + ": cannot write";
 }
 
+// `in` compressed as `how` ("zstd", "lz4" or "bz2"); false on a library error.
+bool compress(const std::string& how, const Bytes& in, Bytes* out) {
+  if (how == "zstd") {
+    out->resize(ZSTD_compressBound(in.size()));
+    const std::size_t n = ZSTD_compress(out->data(), out->size(), in.data(), in.size(), 3);
+    if (ZSTD_isError(n)) return false;
+    out->resize(n);
+    return true;
+  }
+  if (how == "lz4") {
+    out->resize(LZ4F_compressFrameBound(in.size(), nullptr));
+    const std::size_t n = LZ4F_compressFrame(out->data(), out->size(), in.data(), in.size(), nullptr);
+    if (LZ4F_isError(n)) return false;
+    out->resize(n);
+    return true;
+  }
+  if (how == "bz2") {
+    unsigned int n = static_cast<unsigned int>(in.size() + in.size() / 100 + 601);  // libbz2's documented bound
+    out->resize(n);
+    if (BZ2_bzBuffToBuffCompress(out->data(), &n, const_cast<char*>(in.data()), static_cast<unsigned int>(in.size()),
+                                 9, 0, 0) != BZ_OK)
+      return false;
+    out->resize(n);
+    return true;
+  }
+  return false;
+}
+
 // ---- MCAP ----
 
 void mcapRecord(Bytes& out, std::uint8_t op, const Bytes& content) {
@@ -161,7 +194,7 @@ Bytes le(T v) {
 
 }  // namespace
 
-std::string writeBenchMcap(const std::string& path, const std::vector<Scan>& scans) {
+std::string writeBenchMcap(const std::string& path, const std::vector<Scan>& scans, const std::string& compression) {
   Bytes out = "\x89MCAP0\r\n";
   Bytes header;
   mcapStr(header, "ros2");
@@ -178,7 +211,7 @@ std::string writeBenchMcap(const std::string& path, const std::vector<Scan>& sca
   mcapStr(channel, kTopic);
   mcapStr(channel, "cdr");
   put<std::uint32_t>(channel, 0);  // metadata: empty map
-  // One chunk per scan (the schema and channel in the first), uncompressed.
+  // One chunk per scan (the schema and channel in the first).
   for (std::size_t i = 0; i < scans.size(); ++i) {
     Bytes records;
     if (i == 0) {
@@ -192,14 +225,18 @@ std::string writeBenchMcap(const std::string& path, const std::vector<Scan>& sca
     put<std::uint64_t>(msg, static_cast<std::uint64_t>(scans[i].stamp_ns));
     msg += cdrCloud(scans[i]);
     mcapRecord(records, 0x05, msg);
+    Bytes packed;
+    if (!compression.empty() && !compress(compression, records, &packed))
+      return path + ": cannot compress a chunk as " + compression;
+    const Bytes& stored = compression.empty() ? records : packed;
     Bytes chunk;
     put<std::uint64_t>(chunk, static_cast<std::uint64_t>(scans[i].stamp_ns));
     put<std::uint64_t>(chunk, static_cast<std::uint64_t>(scans[i].stamp_ns));
     put<std::uint64_t>(chunk, records.size());
     put<std::uint32_t>(chunk, 0);  // uncompressed CRC not set
-    mcapStr(chunk, "");
-    put<std::uint64_t>(chunk, records.size());
-    chunk += records;
+    mcapStr(chunk, compression);
+    put<std::uint64_t>(chunk, stored.size());
+    chunk += stored;
     mcapRecord(out, 0x06, chunk);
   }
   mcapRecord(out, 0x0F, le<std::uint32_t>(0));  // DataEnd, CRC not set
@@ -212,7 +249,7 @@ std::string writeBenchMcap(const std::string& path, const std::vector<Scan>& sca
   return writeFile(path, out);
 }
 
-std::string writeBenchRos1(const std::string& path, const std::vector<Scan>& scans) {
+std::string writeBenchRos1(const std::string& path, const std::vector<Scan>& scans, const std::string& compression) {
   Bytes out = "#ROSBAG V2.0\n";
   // Bag header record padded to 4096 bytes; index_pos 0: no index (the reader scans the chunks).
   const Bytes bag_header = ros1Header({{"op", le<std::uint8_t>(0x03)},
@@ -234,11 +271,14 @@ std::string writeBenchRos1(const std::string& path, const std::vector<Scan>& sca
     put<std::uint32_t>(time, static_cast<std::uint32_t>(scans[i].stamp_ns % 1'000'000'000));
     ros1Record(inner, ros1Header({{"op", le<std::uint8_t>(0x02)}, {"conn", le<std::uint32_t>(0)}, {"time", time}}),
                ros1Cloud(scans[i]));
+    Bytes packed;
+    if (compression != "none" && !compress(compression, inner, &packed))
+      return path + ": cannot compress a chunk as " + compression;
     ros1Record(out,
                ros1Header({{"op", le<std::uint8_t>(0x05)},
-                           {"compression", "none"},
+                           {"compression", compression},
                            {"size", le<std::uint32_t>(static_cast<std::uint32_t>(inner.size()))}}),
-               inner);
+               compression == "none" ? inner : packed);
   }
   return writeFile(path, out);
 }

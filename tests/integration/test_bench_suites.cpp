@@ -120,7 +120,7 @@ TEST(BenchSuites, PipelineQuick) {
 
 TEST(BenchSuites, ReadQuick) {
   const json j = parseSuite(runBench("--suite read --quick --json"), "read");
-  ASSERT_TRUE(j.contains("formats") && j["formats"].size() == 4u);
+  ASSERT_TRUE(j.contains("formats") && j["formats"].size() == 8u);
   const double scans = num(j, "/settings/scans"_json_pointer), per_scan = num(j, "/settings/points_per_scan"_json_pointer);
   const double checksum = num(j["formats"][0], "/checksum"_json_pointer);
   for (const auto& f : j["formats"]) {
@@ -130,12 +130,16 @@ TEST(BenchSuites, ReadQuick) {
     EXPECT_GT(num(f, "/points_per_s"_json_pointer), 0.0) << f["name"];
     // The streaming pass never holds the recording (`scans` keyframes): a bag reader the message
     // being decoded and the decoded scan (about 2 keyframes here, 20 bytes a point either way),
-    // the PCD reader also the file and its columns. Null where the kernel refuses to reset the
-    // peak RSS.
+    // the PCD reader also the file and its columns, a compressed chunk's reader also the
+    // compressed bytes and the decompressor's state (bzip2 at block size 9: 3.7 MB, more than a
+    // quick keyframe). Null where the kernel refuses to reset the peak RSS.
     if (!f["stream_peak_to_keyframe"].is_null()) {
+      const std::string name = f["name"];
+      const bool holds_more = &f == &j["formats"][0] || name.find("zstd") != std::string::npos ||
+                              name.find("lz4") != std::string::npos || name.find("bz2") != std::string::npos;
       const double ratio = num(f, "/stream_peak_to_keyframe"_json_pointer);
-      EXPECT_GT(ratio, 0.0) << f["name"];
-      EXPECT_LT(ratio, &f == &j["formats"][0] ? 0.8 * scans : 3.0) << f["name"];
+      EXPECT_GT(ratio, 0.0) << name;
+      EXPECT_LT(ratio, holds_more ? 0.8 * scans : 3.0) << name;
     }
   }
   EXPECT_TRUE(std::isfinite(num(j, "/min_ratio_bag_to_sweep_directory"_json_pointer)));

@@ -1,8 +1,9 @@
 // The `read` suite of `rigcal bench` (docs/benchmarks-suites.md): reading the same points from a
 // sweep directory (binary PCD files, io::readPointFile as the loader reads them) and from each bag
 // container rigcal reads, in points per second. The bags are written here by tiny writers for this
-// benchmark only (read_throughput_writers.cpp: MCAP with uncompressed chunks, ROS 1 bag v2.0 with
-// uncompressed chunks, rosbag2 SQLite); the correctness tests use independent Python writers.
+// benchmark only (read_throughput_writers.cpp: MCAP with uncompressed, zstd and lz4 chunks, ROS 1
+// bag v2.0 with uncompressed, bz2 and lz4 chunks, rosbag2 SQLite); the correctness tests use
+// independent Python writers.
 #pragma once
 
 #include <cstddef>
@@ -51,9 +52,13 @@ struct ReadSuiteResult {
 ReadSuiteResult runReadSuite(const ReadSuiteSettings& settings);
 
 /// The benchmark's bag writers (one topic "/lidar/points", sensor_msgs PointCloud2 with float32
-/// fields x y z intensity time, time relative to header.stamp [s]); return "" or the error.
-std::string writeBenchMcap(const std::string& path, const std::vector<Scan>& scans);
-std::string writeBenchRos1(const std::string& path, const std::vector<Scan>& scans);
+/// fields x y z intensity time, time relative to header.stamp [s]), one chunk per scan; return ""
+/// or the error. MCAP `compression`: "" (uncompressed), "zstd" or "lz4"; ROS 1: "none", "bz2" or
+/// "lz4".
+std::string writeBenchMcap(const std::string& path, const std::vector<Scan>& scans,
+                           const std::string& compression = "");
+std::string writeBenchRos1(const std::string& path, const std::vector<Scan>& scans,
+                           const std::string& compression = "none");
 std::string writeBenchRosbag2(const std::string& path, const std::vector<Scan>& scans);
 
 }  // namespace rigcal::bench
