@@ -23,6 +23,30 @@ constexpr int kPointsPerLeaf = 15;
 // (KNN_HEAP_THRESHOLD); kept so large k answers exactly as the batch search would.
 constexpr int kHeapThreshold = 250;
 
+// The closest point strictly below a bound, without allocating (nearest() runs in the inner loop
+// of every ICP and overlap fit). It keeps what FLANN's capacity-1 result sets keep: a point
+// replaces the held one only when strictly closer, and the bound then shrinks to its distance
+// (KNNRadiusResultSet with a bound, KNNSimpleResultSet without: the bound is the float maximum).
+class OneNearest : public flann::ResultSet<float> {
+ public:
+  explicit OneNearest(float bound) : worst_(bound) {}
+  bool full() const override { return true; }
+  void addPoint(float dist, std::size_t index) override {
+    if (dist >= worst_) return;
+    worst_ = dist;
+    index_ = index;
+    found_ = true;
+  }
+  float worstDist() const override { return worst_; }
+  bool found() const { return found_; }
+  std::size_t index() const { return index_; }
+
+ private:
+  float worst_;
+  std::size_t index_ = 0;
+  bool found_ = false;
+};
+
 }  // namespace
 
 struct NearestNeighbors::Impl {
@@ -44,6 +68,14 @@ struct NearestNeighbors::Impl {
     tree = std::make_unique<Index>(flann::Matrix<float>(xyz.data(), original_index.size(), 3),
                                    flann::KDTreeSingleIndexParams(kPointsPerLeaf));
     tree->buildIndex();
+  }
+
+  Neighbor nearest(const Eigen::Vector3d& q, float bound) const {
+    const float query[3] = {static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())};
+    OneNearest result(bound);
+    tree->findNeighbors(result, query, exact);
+    if (!result.found()) return {};
+    return {original_index[result.index()], static_cast<double>(result.worstDist())};
   }
 
   template <typename ResultSet>
@@ -86,20 +118,16 @@ std::vector<Neighbor> NearestNeighbors::knn(const Eigen::Vector3d& q, int k) con
 Neighbor NearestNeighbors::nearest(const Eigen::Vector3d& q, double max_distance) const {
   if (!impl_->tree || !q.allFinite()) return {};
   const double gate2 = max_distance * max_distance;
-  Neighbor best;
+  // Bounded search: a neighbour is kept when its float distance is below the bound, so the bound
+  // is the next float above the largest float <= gate2. The tree then skips every branch beyond
+  // the gate, and the answer is the unbounded one whenever that lies within the gate.
+  float bound = std::numeric_limits<float>::max();
   if (gate2 < std::numeric_limits<double>::infinity()) {
-    // Bounded search: FLANN keeps a neighbour when its float distance is below the bound, so the
-    // bound is the next float above the largest float <= gate2. The tree then skips every branch
-    // beyond the gate, and the answer is the unbounded one whenever that lies within the gate.
     float below = static_cast<float>(gate2);
     if (static_cast<double>(below) > gate2) below = std::nextafter(below, 0.0f);
-    flann::KNNRadiusResultSet<float> result(std::nextafter(below, std::numeric_limits<float>::infinity()), 1);
-    const std::vector<Neighbor> one = impl_->search(result, q, 1);
-    if (!one.empty()) best = one[0];
-  } else {
-    const std::vector<Neighbor> one = knn(q, 1);
-    if (!one.empty()) best = one[0];
+    bound = std::nextafter(below, std::numeric_limits<float>::infinity());
   }
+  const Neighbor best = impl_->nearest(q, bound);
   if (best.index < 0 || best.squared_distance > gate2) return {};
   return best;
 }
