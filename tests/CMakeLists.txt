@@ -51,6 +51,10 @@ foreach(label unit integration realdata slow)
   endforeach()
 endforeach()
 
+# test_bag_slices adds SQLite's own heap (sqlite3_memory_highwater) to the heap it counts.
+find_package(SQLite3 REQUIRED)
+target_link_libraries(test_bag_slices PRIVATE SQLite::SQLite3)
+
 add_subdirectory(benchmarks)
 option(RIGCAL_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only; scripts/fuzz.sh)" OFF)
 if(RIGCAL_FUZZ)

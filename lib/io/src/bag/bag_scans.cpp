@@ -17,7 +17,9 @@ BagScanStream::BagScanStream(const std::vector<std::string>& bag_paths, const st
                              const ReadLimits& limits)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
-  m.reader = openBags(bag_paths, limits);
+  ReadLimits sliced = limits;
+  if (sliced.message_slice_bytes == 0) sliced.message_slice_bytes = kScanSliceBytes;
+  m.reader = openBags(bag_paths, sliced);
   m.lidars = lidars;
   m.lidar_of_topic.assign(m.reader->topics().size(), static_cast<std::size_t>(-1));
   for (std::size_t i = 0; i < lidars.size(); ++i) {

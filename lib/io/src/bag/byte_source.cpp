@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -73,7 +74,44 @@ class MemorySource final : public ByteSource {
   std::string bytes_;
 };
 
+class FileSpanBody final : public MessageBody {
+ public:
+  FileSpanBody(const ByteSource& src, std::uint64_t offset, std::uint64_t n, const char* what)
+      : src_(src), offset_(offset), size_(n), what_(what) {}
+  std::uint64_t size() const override { return size_; }
+  std::string_view read(std::uint64_t offset, std::uint64_t n, std::string& buffer) const override {
+    if (offset > size_ || n > size_ - offset)
+      bagFailAt(src_.name(), offset_ + offset, std::string("read past the end of ") + what_);
+    const std::string_view v = src_.read(offset_ + offset, n, buffer, what_);
+    return v;
+  }
+
+ private:
+  const ByteSource& src_;
+  std::uint64_t offset_, size_;
+  const char* what_;
+};
+
 }  // namespace
+
+std::shared_ptr<const MessageBody> fileSpanBody(const ByteSource& source, std::uint64_t offset, std::uint64_t n,
+                                                std::uint64_t slice_bytes, const char* what) {
+  auto b = std::make_shared<FileSpanBody>(source, offset, n, what);
+  b->slice_bytes = slice_bytes;
+  return b;
+}
+
+bool SourceWindow::view(std::uint64_t offset, std::uint64_t n, std::string_view* out) {
+  if (offset < at_ || offset > end_ || n > end_ - offset) return false;
+  const std::uint64_t have_at = at_;
+  if (offset + n > have_at + have_.size() || offset < have_at) {
+    const std::uint64_t want = std::min(end_ - offset, std::max(n, window_));
+    have_ = src_.read(offset, want, buf_, "chunk records");  // into buf_, or a view of an in-memory source
+    at_ = offset;
+  }
+  *out = have_.substr(static_cast<std::size_t>(offset - at_), static_cast<std::size_t>(n));
+  return true;
+}
 
 std::unique_ptr<ByteSource> openFileSource(const std::string& path) { return std::make_unique<FileSource>(path); }
 std::unique_ptr<ByteSource> memorySource(std::string bytes, const std::string& name) {

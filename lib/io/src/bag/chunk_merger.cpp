@@ -18,7 +18,7 @@ void ChunkMerger::reset(std::vector<BlockRef> blocks, Loader loader) {
 }
 
 bool ChunkMerger::next(BagMessage& out) {
-  if (current_.buffer && --pending_per_block_[current_.block] == 0) --resident_;
+  if ((current_.buffer || current_.body) && --pending_per_block_[current_.block] == 0) --resident_;
   current_ = {};
   while (next_block_ < blocks_.size() &&
          (heap_.empty() || blocks_[next_block_].start_time_ns <= heap_.top().log_time_ns)) {
@@ -43,6 +43,7 @@ bool ChunkMerger::next(BagMessage& out) {
   out.log_time_ns = current_.log_time_ns;
   out.data = current_.data;
   out.origin = current_.origin;
+  out.body = current_.body;
   return true;
 }
 

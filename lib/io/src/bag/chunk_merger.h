@@ -25,6 +25,7 @@ struct PendingMessage {
   std::string_view data;
   ByteOrigin origin;
   std::shared_ptr<const std::string> buffer;
+  std::shared_ptr<const MessageBody> body;  ///< set instead of data for a message read by slices
   std::uint64_t seq = 0;  ///< set by the merger
   std::size_t block = 0;  ///< set by the merger: the block it came from
 };

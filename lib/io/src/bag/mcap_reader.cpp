@@ -14,6 +14,7 @@
 #include "decompress.h"
 #include "mcap_records.h"
 #include "readers.h"
+#include "rigcal/core/error.h"
 
 namespace rigcal::bag {
 
@@ -301,9 +302,86 @@ class McapReader final : public BagReader {
     }
   }
 
+  /// load() of an uncompressed chunk without holding it (ReadLimits::message_slice_bytes > 0): its
+  /// records are walked through a window; a message longer than the slice stays in the file as a
+  /// body, a shorter one is copied. False, with `out` untouched, for a compressed chunk and for
+  /// anything malformed: load() then reads the chunk whole and names the error as before.
+  bool loadSliced(const Block& b, std::vector<PendingMessage>& out) const {
+    const std::uint64_t slice = limits_.message_slice_bytes;
+    if (b.offset >= footer_at_ || footer_at_ - b.offset < kRecordHeader + 40) return false;
+    std::uint64_t records_at = 0, records_len = 0;
+    std::uint32_t crc_want = 0;
+    try {
+      std::string hb;
+      Cursor c(src_->read(b.offset, std::min<std::uint64_t>(footer_at_ - b.offset, 4096), hb, "Chunk"), at(b.offset));
+      if (c.u8("opcode") != kChunk) return false;
+      const std::uint64_t len = c.u64("record length");
+      if (len > footer_at_ - b.offset - kRecordHeader || kRecordHeader + len > limits_.max_chunk_bytes) return false;
+      c.u64("Chunk message_start_time");
+      c.u64("Chunk message_end_time");
+      const std::uint64_t uncompressed_size = c.u64("Chunk uncompressed_size");
+      crc_want = c.u32("Chunk uncompressed_crc");
+      if (!c.prefixed32("Chunk compression").empty()) return false;
+      records_len = c.u64("Chunk records length");
+      if (records_len != uncompressed_size || records_len > len - (c.pos() - kRecordHeader)) return false;
+      records_at = b.offset + c.pos();
+    } catch (const Error&) {
+      return false;
+    }
+    const std::uint64_t window = std::max<std::uint64_t>(slice, 4096);
+    if (crc_want != 0) {  // checked before any message is returned, as when the chunk is read whole
+      std::string buf;
+      std::uint32_t crc = 0;
+      for (std::uint64_t o = 0; o < records_len; o += window)
+        crc = crc32(src_->read(records_at + o, std::min(window, records_len - o), buf, "Chunk"), crc);
+      if (crc != crc_want) return false;
+    }
+    SourceWindow w(*src_, records_at, records_at + records_len, window);
+    const ByteOrigin origin{path(), 0, static_cast<std::int64_t>(b.offset)};
+    constexpr std::uint64_t kMessageHeader = 2 + 4 + 8 + 8;
+    std::vector<PendingMessage> got;
+    std::string_view v;
+    for (std::uint64_t pos = 0; pos < records_len;) {
+      if (records_len - pos < kRecordHeader || !w.view(records_at + pos, kRecordHeader, &v)) return false;
+      Cursor h(v, origin);
+      const std::uint8_t op = h.u8("opcode");
+      const std::uint64_t n = h.u64("record length");
+      if (n > records_len - pos - kRecordHeader) return false;
+      if (op == kMessage) {
+        if (n < kMessageHeader || !w.view(records_at + pos + kRecordHeader, kMessageHeader, &v)) return false;
+        Cursor r(v, origin);
+        const MessageHeader m = parseMessageHeader(r);
+        if (!channel_topic_.count(m.channel_id)) return false;
+        if (selected_.count(m.channel_id)) {
+          PendingMessage p;
+          p.log_time_ns = static_cast<std::int64_t>(m.log_time);
+          p.topic = channel_topic_.at(m.channel_id);
+          const std::uint64_t data_pos = pos + kRecordHeader + kMessageHeader, data_n = n - kMessageHeader;
+          p.origin = origin;
+          p.origin.offset = data_pos;
+          if (data_n > slice) {
+            p.body = fileSpanBody(*src_, records_at + data_pos, data_n, slice, "Message data");
+          } else {
+            if (!w.view(records_at + data_pos, data_n, &v)) return false;
+            auto copy = std::make_shared<std::string>(v);
+            p.data = *copy;
+            p.buffer = std::move(copy);
+          }
+          got.push_back(std::move(p));
+        }
+      } else if (op != kSchema && op != kChannel && op < 0x80) {
+        return false;
+      }
+      pos += kRecordHeader + n;
+    }
+    for (auto& p : got) out.push_back(std::move(p));
+    return true;
+  }
+
   /// Loads block `id` for the merger: the messages of the selected channels.
   void load(std::size_t id, std::vector<PendingMessage>& out) const {
     const Block& b = blocks_[id];
+    if (b.is_chunk && limits_.message_slice_bytes > 0 && loadSliced(b, out)) return;
     auto buffer = std::make_shared<std::string>();
     std::string_view records;
     ByteOrigin origin = at(b.offset);

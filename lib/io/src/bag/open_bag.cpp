@@ -67,7 +67,7 @@ std::unique_ptr<BagReader> openBag(const std::string& path, const ReadLimits& li
   std::string buf;
   if (src->read(0, std::min<std::uint64_t>(src->size(), 16), buf, "magic") == kSqliteMagic) {
     src.reset();
-    return openRosbag2Sqlite(path);
+    return openRosbag2Sqlite(path, limits);
   }
   return bySource(std::move(src), limits);
 }

@@ -5,11 +5,13 @@
 // PointField: string name; uint32 offset; uint8 datatype (1 INT8, 2 UINT8, 3 INT16, 4 UINT16,
 // 5 INT32, 6 UINT32, 7 FLOAT32, 8 FLOAT64); uint32 count. Point (row r, column c) starts at byte
 // r * row_step + c * point_step of data; is_bigendian is the byte order of data (not of the CDR).
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <vector>
 
 #include "message_header.h"
+#include "rigcal/core/error.h"
 #include "rigcal/io/bag/scan_decoder.h"
 
 namespace rigcal::bag {
@@ -93,18 +95,30 @@ TimeRule timeRule(const std::vector<Field>& fields, const ScanDecodeOptions& o, 
   return r;
 }
 
-}  // namespace
+/// A PointCloud2 up to its point bytes, checked: everything decoding the points needs.
+struct Cloud {
+  Scan scan;  ///< stamp only
+  std::uint32_t height = 0, width = 0, point_step = 0, row_step = 0;
+  std::vector<Field> fields;
+  const Field* fi = nullptr;
+  TimeRule tr;
+  FieldReader rx, ry, rz, ri, rt;
+  std::size_t cloud_pos = 0;     ///< the first point byte, in the message
+  std::uint64_t cloud_size = 0;  ///< the data array's length [bytes]
+};
 
-Scan decodePointCloud2(std::string_view data, MessageEncoding enc, const ByteOrigin& origin,
-                       const ScanDecodeOptions& options) {
-  Cursor c = messageCursor(data, enc, origin, "PointCloud2");
-  Scan scan;
+/// Parses the message on `c` through the data array's length. With `whole` (c holds the whole
+/// message) also steps over the point bytes and is_dense, as the message must hold them; without,
+/// the caller checks that the message is long enough. Throws the named errors.
+void parseCloud(Cursor& c, MessageEncoding enc, const ScanDecodeOptions& options, bool whole, Cloud& out) {
+  Scan& scan = out.scan;
   scan.stamp_ns = readHeaderStamp(c, enc);
   const std::uint32_t height = c.u32("PointCloud2 height");
   const std::uint32_t width = c.u32("PointCloud2 width");
   const std::uint32_t nfields = c.u32("PointCloud2 fields count");
   if (nfields > c.remaining() / 9) c.fail("PointCloud2 claims " + std::to_string(nfields) + " fields, more than the message holds");
-  std::vector<Field> fields(nfields);
+  std::vector<Field>& fields = out.fields;
+  fields.resize(nfields);
   for (auto& f : fields) {
     f.field_pos = c.pos();
     f.name = readString(c, enc, "PointField name");
@@ -116,8 +130,12 @@ Scan decodePointCloud2(std::string_view data, MessageEncoding enc, const ByteOri
   const std::uint32_t point_step = c.u32("PointCloud2 point_step");
   const std::uint32_t row_step = c.u32("PointCloud2 row_step");
   const std::size_t data_pos = c.pos();
-  const std::string_view cloud = c.prefixed32("PointCloud2 data");
-  if (!c.atEnd()) c.u8("PointCloud2 is_dense");
+  out.cloud_size = c.u32("PointCloud2 data");
+  out.cloud_pos = c.pos();
+  if (whole) {
+    c.skip(out.cloud_size, "PointCloud2 data");
+    if (!c.atEnd()) c.u8("PointCloud2 is_dense");
+  }
 
   for (const auto& f : fields) {
     const std::size_t s = sizeOf(f.datatype);
@@ -139,49 +157,111 @@ Scan decodePointCloud2(std::string_view data, MessageEncoding enc, const ByteOri
     c.failAt(data_pos, "row_step " + std::to_string(row_step) + " is less than width " + std::to_string(width) +
                            " x point_step " + std::to_string(point_step));
   const std::uint64_t need = static_cast<std::uint64_t>(height) * row_step;
-  if (cloud.size() < need)
-    c.failAt(data_pos, "mismatched sizes: data holds " + std::to_string(cloud.size()) + " bytes, height " +
+  if (out.cloud_size < need)
+    c.failAt(data_pos, "mismatched sizes: data holds " + std::to_string(out.cloud_size) + " bytes, height " +
                            std::to_string(height) + " x row_step " + std::to_string(row_step) + " needs " +
                            std::to_string(need));
 
   // The point bytes follow is_bigendian, whatever the CDR byte order; rigcal runs on little-endian
   // hosts (x86-64, aarch64), so big-endian data is byte-swapped.
   const bool sw = big;
-  const FieldReader rx{fx->offset, fx->datatype, sw}, ry{fy->offset, fy->datatype, sw}, rz{fz->offset, fz->datatype, sw};
-  const Field* fi = find(fields, "intensity");
-  if (!fi) fi = find(fields, "reflectivity");
-  const TimeRule tr = timeRule(fields, options, c);
-  const FieldReader ri{fi ? fi->offset : 0, fi ? fi->datatype : std::uint8_t{0}, sw};
-  const FieldReader rt{tr.field ? tr.field->offset : 0, tr.field ? tr.field->datatype : std::uint8_t{0}, sw};
+  out.rx = {fx->offset, fx->datatype, sw};
+  out.ry = {fy->offset, fy->datatype, sw};
+  out.rz = {fz->offset, fz->datatype, sw};
+  out.fi = find(fields, "intensity");
+  if (!out.fi) out.fi = find(fields, "reflectivity");
+  out.tr = timeRule(fields, options, c);
+  out.ri = {out.fi ? out.fi->offset : 0, out.fi ? out.fi->datatype : std::uint8_t{0}, sw};
+  out.rt = {out.tr.field ? out.tr.field->offset : 0, out.tr.field ? out.tr.field->datatype : std::uint8_t{0}, sw};
+  out.height = height;
+  out.width = width;
+  out.point_step = point_step;
+  out.row_step = row_step;
+}
+
+/// Sizes the scan for every point of the cloud (shrunk by finishPoints to the finite ones).
+void startPoints(Cloud& cl) {
+  const std::size_t n = static_cast<std::size_t>(cl.height) * cl.width;
+  cl.scan.points.resize(3, static_cast<Eigen::Index>(n));
+  if (cl.fi) cl.scan.intensity.reserve(n);
+  if (cl.tr.field) cl.scan.time_s.reserve(n);
+}
+
+/// Appends `count` consecutive points starting at `p` (point_step apart); `k` counts the kept ones.
+void addPoints(Cloud& cl, const char* p, std::uint32_t count, Eigen::Index& k) {
+  Scan& scan = cl.scan;
+  const TimeRule& tr = cl.tr;
   const double stamp_sec = static_cast<double>(scan.stamp_ns / 1000000000);
   const double stamp_frac = static_cast<double>(scan.stamp_ns % 1000000000) * 1e-9;
-
-  if (width == 0 || height == 0) return scan;  // empty (row_step may be 0: no row loop over height)
-  const std::size_t n = static_cast<std::size_t>(height) * width;
-  scan.points.resize(3, static_cast<Eigen::Index>(n));
-  if (fi) scan.intensity.reserve(n);
-  if (tr.field) scan.time_s.reserve(n);
-  Eigen::Index k = 0;
-  for (std::uint32_t row = 0; row < height; ++row) {
-    const char* p = cloud.data() + static_cast<std::size_t>(row) * row_step;
-    for (std::uint32_t col = 0; col < width; ++col, p += point_step) {
-      const double x = rx(p), y = ry(p), z = rz(p);
-      if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;
-      scan.points.col(k++) = Eigen::Vector3f(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
-      if (fi) scan.intensity.push_back(static_cast<float>(ri(p)));
-      if (!tr.field) continue;
-      const double v = rt(p);
-      double dt;
-      if (!tr.absolute) dt = tr.unit == TimeUnit::kNanoseconds ? v * 1e-9 : v;
-      else if (tr.unit == TimeUnit::kNanoseconds || (tr.auto_unit && std::fabs(v) > 1e12))
-        dt = (v - static_cast<double>(scan.stamp_ns)) * 1e-9;
-      else
-        dt = (v - stamp_sec) - stamp_frac;
-      scan.time_s.push_back(static_cast<float>(dt));
-    }
+  for (std::uint32_t i = 0; i < count; ++i, p += cl.point_step) {
+    const double x = cl.rx(p), y = cl.ry(p), z = cl.rz(p);
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;
+    scan.points.col(k++) = Eigen::Vector3f(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
+    if (cl.fi) scan.intensity.push_back(static_cast<float>(cl.ri(p)));
+    if (!tr.field) continue;
+    const double v = cl.rt(p);
+    double dt;
+    if (!tr.absolute) dt = tr.unit == TimeUnit::kNanoseconds ? v * 1e-9 : v;
+    else if (tr.unit == TimeUnit::kNanoseconds || (tr.auto_unit && std::fabs(v) > 1e12))
+      dt = (v - static_cast<double>(scan.stamp_ns)) * 1e-9;
+    else
+      dt = (v - stamp_sec) - stamp_frac;
+    scan.time_s.push_back(static_cast<float>(dt));
   }
-  scan.points.conservativeResize(3, k);
-  return scan;
+}
+
+}  // namespace
+
+Scan decodePointCloud2(std::string_view data, MessageEncoding enc, const ByteOrigin& origin,
+                       const ScanDecodeOptions& options) {
+  Cursor c = messageCursor(data, enc, origin, "PointCloud2");
+  Cloud cl;
+  parseCloud(c, enc, options, true, cl);
+  if (cl.width == 0 || cl.height == 0) return std::move(cl.scan);  // empty (row_step may be 0: no row loop)
+  startPoints(cl);
+  Eigen::Index k = 0;
+  const char* cloud = c.data().data() + cl.cloud_pos;
+  for (std::uint32_t row = 0; row < cl.height; ++row)
+    addPoints(cl, cloud + static_cast<std::size_t>(row) * cl.row_step, cl.width, k);
+  cl.scan.points.conservativeResize(3, k);
+  return std::move(cl.scan);
+}
+
+Scan decodePointCloud2(const MessageBody& body, MessageEncoding enc, const ByteOrigin& origin,
+                       const ScanDecodeOptions& options) {
+  // The head (everything before the point bytes: header, frame id, fields) is parsed from the
+  // first bytes; a message this path cannot take (a head longer than that, or anything malformed)
+  // is read whole and decoded by the whole-message decoder, which names the error.
+  constexpr std::uint64_t kHeadBytes = 64 * 1024;
+  const std::uint64_t slice = std::max<std::uint64_t>(body.slice_bytes, 1);
+  Cloud cl;
+  std::string buffer;
+  bool sliced = false;
+  try {
+    Cursor c = messageCursor(body.read(0, std::min(body.size(), kHeadBytes), buffer), enc, origin, "PointCloud2");
+    parseCloud(c, enc, options, false, cl);
+    sliced = cl.cloud_size <= body.size() - std::min<std::uint64_t>(body.size(), cl.cloud_pos);
+  } catch (const Error&) {
+    sliced = false;
+  }
+  if (!sliced) {
+    std::string all;
+    return decodePointCloud2(body.read(0, body.size(), all), enc, origin, options);
+  }
+  if (cl.width == 0 || cl.height == 0) return std::move(cl.scan);
+  startPoints(cl);
+  Eigen::Index k = 0;
+  const std::uint32_t per_slice =
+      static_cast<std::uint32_t>(std::clamp<std::uint64_t>(slice / cl.point_step, 1, cl.width));
+  for (std::uint32_t row = 0; row < cl.height; ++row)
+    for (std::uint32_t col = 0; col < cl.width; col += per_slice) {
+      const std::uint32_t count = std::min(per_slice, cl.width - col);
+      const std::uint64_t at = cl.cloud_pos + static_cast<std::uint64_t>(row) * cl.row_step +
+                               static_cast<std::uint64_t>(col) * cl.point_step;
+      addPoints(cl, body.read(at, static_cast<std::uint64_t>(count) * cl.point_step, buffer).data(), count, k);
+    }
+  cl.scan.points.conservativeResize(3, k);
+  return std::move(cl.scan);
 }
 
 }  // namespace rigcal::bag

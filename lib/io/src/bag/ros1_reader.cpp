@@ -15,6 +15,7 @@
 #include "cursor.h"
 #include "decompress.h"
 #include "readers.h"
+#include "rigcal/core/error.h"
 
 namespace rigcal::bag {
 
@@ -252,8 +253,80 @@ class Ros1Reader final : public BagReader {
     decompressChunk(cit->second, r.data, size, out, at(off + r.data_pos));
   }
 
+  /// load() of an uncompressed chunk without holding it (ReadLimits::message_slice_bytes > 0): its
+  /// records are walked through a window; a message longer than the slice stays in the file as a
+  /// body, a shorter one is copied. False, with `out` untouched, for a compressed chunk and for
+  /// anything malformed: load() then reads the chunk whole and names the error as before.
+  bool loadSliced(const Block& b, std::vector<PendingMessage>& out) const {
+    const std::uint64_t slice = limits_.message_slice_bytes, size = src_->size();
+    std::uint64_t data_at = 0, data_len = 0;
+    try {
+      std::string tmp;
+      if (b.offset > size || size - b.offset < 8) return false;
+      const std::uint64_t hl = Cursor(src_->read(b.offset, 4, tmp, "record header_len"), at(b.offset)).u32("header_len");
+      if (hl > limits_.max_chunk_bytes || hl > size - b.offset - 8) return false;
+      std::string header(src_->read(b.offset + 4, hl, tmp, "record header"));
+      const std::uint64_t dl =
+          Cursor(src_->read(b.offset + 4 + hl, 4, tmp, "record data_len"), at(b.offset)).u32("data_len");
+      if (dl > limits_.max_chunk_bytes || dl > size - b.offset - 8 - hl) return false;
+      Cursor hc(header, at(b.offset + 4));
+      const Fields f = parseFields(hc);
+      if (fieldAs<std::uint8_t>(f, "op", hc) != kChunk) return false;
+      const auto cit = f.find("compression");
+      if (cit == f.end() || cit->second != "none" || fieldAs<std::uint32_t>(f, "size", hc) != dl) return false;
+      data_at = b.offset + 8 + hl;
+      data_len = dl;
+    } catch (const Error&) {
+      return false;
+    }
+    SourceWindow w(*src_, data_at, data_at + data_len, std::max<std::uint64_t>(slice, 4096));
+    std::vector<PendingMessage> got;
+    std::string_view v;
+    try {
+      for (std::uint64_t pos = 0; pos < data_len;) {
+        if (data_len - pos < 8 || !w.view(data_at + pos, 4, &v)) return false;
+        const std::uint64_t hl = Cursor(v, at(data_at + pos)).u32("header_len");
+        if (hl > data_len - pos - 8 || !w.view(data_at + pos + 4, hl, &v)) return false;
+        const std::string header(v);
+        if (!w.view(data_at + pos + 4 + hl, 4, &v)) return false;
+        const std::uint64_t dl = Cursor(v, at(data_at + pos)).u32("data_len");
+        if (dl > data_len - pos - 8 - hl) return false;
+        const std::uint64_t data_pos = pos + 8 + hl;
+        Cursor hc(header, at(data_at + pos + 4));
+        const Fields f = parseFields(hc);
+        const std::uint8_t op = fieldAs<std::uint8_t>(f, "op", hc);
+        if (op == kMsgData) {
+          const auto conn = fieldAs<std::uint32_t>(f, "conn", hc);
+          if (selected_.count(conn)) {
+            PendingMessage p;
+            p.log_time_ns = rosTime(fieldAs<std::uint64_t>(f, "time", hc));
+            p.topic = conn_topic_.at(conn);
+            p.origin = ByteOrigin{path(), data_pos, static_cast<std::int64_t>(b.offset)};
+            if (dl > slice) {
+              p.body = fileSpanBody(*src_, data_at + data_pos, dl, slice, "message data");
+            } else {
+              if (!w.view(data_at + data_pos, dl, &v)) return false;
+              auto copy = std::make_shared<std::string>(v);
+              p.data = *copy;
+              p.buffer = std::move(copy);
+            }
+            got.push_back(std::move(p));
+          }
+        } else if (op != kConnection) {
+          return false;
+        }
+        pos = data_pos + dl;
+      }
+    } catch (const Error&) {
+      return false;
+    }
+    for (auto& p : got) out.push_back(std::move(p));
+    return true;
+  }
+
   void load(std::size_t id, std::vector<PendingMessage>& out) const {
     const Block& b = blocks_[id];
+    if (limits_.message_slice_bytes > 0 && loadSliced(b, out)) return;
     std::string raw;
     Record r;
     readRecord(b.offset, raw, r);

@@ -3,7 +3,9 @@
 // messages(id, topic_id, timestamp, data), timestamp in ns since the epoch, data the serialised
 // message (CDR for ROS 2). Messages are streamed with one SQL query ordered by (timestamp, id), one
 // row at a time. SQLite has no byte offsets a user can act on, so errors name the file and the
-// message row id ("row N") instead.
+// message row id ("row N") instead. With ReadLimits::message_slice_bytes a blob longer than the
+// slice is not fetched by the query (only its length): it comes as a body read through SQLite's
+// incremental blob I/O (sqlite3_blob_open on messages.data of its row), a slice at a time.
 #include <sqlite3.h>
 
 #include <algorithm>
@@ -16,9 +18,38 @@ namespace rigcal::bag {
 
 namespace {
 
+class BlobBody final : public MessageBody {
+ public:
+  BlobBody(sqlite3* db, std::int64_t row, std::uint64_t size, const std::string& path) : size_(size), row_(row), path_(path) {
+    if (sqlite3_blob_open(db, "main", "messages", "data", row, 0, &blob_) != SQLITE_OK) {
+      const std::string why = sqlite3_errmsg(db);
+      sqlite3_blob_close(blob_);
+      throw Error(ErrorKind::kData, path_, "cannot read the data of message row " + std::to_string(row) + " (SQLite: " + why + ")");
+    }
+  }
+  ~BlobBody() override { sqlite3_blob_close(blob_); }
+  BlobBody(const BlobBody&) = delete;
+  BlobBody& operator=(const BlobBody&) = delete;
+  std::uint64_t size() const override { return size_; }
+  std::string_view read(std::uint64_t offset, std::uint64_t n, std::string& buffer) const override {
+    buffer.resize(static_cast<std::size_t>(n));
+    if (offset > size_ || n > size_ - offset ||
+        sqlite3_blob_read(blob_, buffer.data(), static_cast<int>(n), static_cast<int>(offset)) != SQLITE_OK)
+      throw Error(ErrorKind::kData, path_, "cannot read bytes [" + std::to_string(offset) + ", +" + std::to_string(n) +
+                                               ") of message row " + std::to_string(row_));
+    return buffer;
+  }
+
+ private:
+  sqlite3_blob* blob_ = nullptr;
+  std::uint64_t size_;
+  std::int64_t row_;
+  std::string path_;
+};
+
 class SqliteReader final : public BagReader {
  public:
-  explicit SqliteReader(const std::string& path) : path_(path) {
+  SqliteReader(const std::string& path, const ReadLimits& limits) : path_(path), slice_(limits.message_slice_bytes) {
     if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
       const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
       sqlite3_close_v2(db_);
@@ -76,7 +107,11 @@ class SqliteReader final : public BagReader {
     if (topics.empty()) return;  // next() returns false
     std::string in;
     for (std::size_t t : topics) in += (in.empty() ? "" : ",") + std::to_string(ids_.at(t));
-    query_ = prepare("SELECT topic_id, timestamp, data, id FROM messages WHERE topic_id IN (" + in +
+    // Column 4: the blob is read by slices (its length, 0 otherwise; data is then NULL).
+    const std::string big = "typeof(data) = 'blob' AND length(data) > " + std::to_string(slice_);
+    const std::string cols = slice_ == 0 ? "data, id, 0" : "CASE WHEN " + big + " THEN NULL ELSE data END, id, CASE WHEN " +
+                                                             big + " THEN length(data) ELSE 0 END";
+    query_ = prepare("SELECT topic_id, timestamp, " + cols + " FROM messages WHERE topic_id IN (" + in +
                      ") ORDER BY timestamp, id");
   }
 
@@ -90,6 +125,12 @@ class SqliteReader final : public BagReader {
     out.data = std::string_view(static_cast<const char*>(blob), static_cast<std::size_t>(n));
     row_ = sqlite3_column_int64(query_, 3);
     out.origin = ByteOrigin{path_, 0, -1, row_};
+    out.body.reset();
+    if (const std::int64_t sliced = sqlite3_column_int64(query_, 4); sliced > 0) {
+      auto body = std::make_shared<BlobBody>(db_, row_, static_cast<std::uint64_t>(sliced), path_);
+      body->slice_bytes = slice_;
+      out.body = std::move(body);
+    }
     return true;
   }
 
@@ -115,6 +156,7 @@ class SqliteReader final : public BagReader {
   }
 
   std::string path_;
+  std::uint64_t slice_ = 0;  ///< ReadLimits::message_slice_bytes
   sqlite3* db_ = nullptr;
   sqlite3_stmt* query_ = nullptr;
   std::vector<std::int64_t> ids_;
@@ -124,6 +166,8 @@ class SqliteReader final : public BagReader {
 
 }  // namespace
 
-std::unique_ptr<BagReader> openRosbag2Sqlite(const std::string& path) { return std::make_unique<SqliteReader>(path); }
+std::unique_ptr<BagReader> openRosbag2Sqlite(const std::string& path, const ReadLimits& limits) {
+  return std::make_unique<SqliteReader>(path, limits);
+}
 
 }  // namespace rigcal::bag

@@ -15,6 +15,11 @@ ScanMessageType scanMessageType(const TopicInfo& topic, const std::string& file)
 }
 
 Scan decodeScan(const BagMessage& m, ScanMessageType type, MessageEncoding enc, const ScanDecodeOptions& options) {
+  if (m.body && type == ScanMessageType::kPointCloud2) return decodePointCloud2(*m.body, enc, m.origin, options);
+  if (m.body) {
+    std::string whole;
+    return decodeLivoxCustom(m.body->read(0, m.body->size(), whole), enc, m.origin);
+  }
   if (type == ScanMessageType::kLivoxCustom) return decodeLivoxCustom(m.data, enc, m.origin);
   return decodePointCloud2(m.data, enc, m.origin, options);
 }

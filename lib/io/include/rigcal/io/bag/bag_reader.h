@@ -41,17 +41,37 @@ struct ByteOrigin {
   std::string describe(std::uint64_t plus = 0) const;
 };
 
+/// A serialised message read on demand, a slice at a time, instead of held whole: its bytes stay
+/// in the file (an uncompressed chunk) or the database row until read.
+class MessageBody {
+ public:
+  virtual ~MessageBody() = default;
+  /// The message's length [bytes].
+  virtual std::uint64_t size() const = 0;
+  /// Bytes [offset, offset + n) of the message (offset + n <= size()): a view into `buffer`.
+  /// Throws the bag's named error when the file or row cannot be read.
+  virtual std::string_view read(std::uint64_t offset, std::uint64_t n, std::string& buffer) const = 0;
+  /// How many bytes a reader of this body should ask for at a time (ReadLimits::message_slice_bytes).
+  std::uint64_t slice_bytes = 0;
+};
+
 /// One message. `data` (and origin.file) stay valid until the next call to next() of its reader.
 struct BagMessage {
   std::size_t topic = 0;          ///< index into BagReader::topics()
   std::int64_t log_time_ns = 0;   ///< log (receive) time [ns since the epoch]
-  std::string_view data;          ///< the serialised message
-  ByteOrigin origin;              ///< where data[0] lies
+  std::string_view data;          ///< the serialised message (empty when `body` is set)
+  ByteOrigin origin;              ///< where data[0] (or body's byte 0) lies
+  /// Set instead of `data` for a message read by slices (ReadLimits::message_slice_bytes).
+  std::shared_ptr<const MessageBody> body;
 };
 
 /// Limits on what a reader accepts before allocating (a corrupt length must not allocate 2^64).
 struct ReadLimits {
   std::uint64_t max_chunk_bytes = std::uint64_t{1} << 31;  ///< largest (uncompressed) chunk or record [bytes]
+  /// 0: every message comes whole in BagMessage::data. > 0: a message longer than this that lies
+  /// uncompressed in the file (MCAP and ROS 1 uncompressed chunks) or in a rosbag2 SQLite row comes
+  /// as BagMessage::body instead, which the scan decoders read this many bytes at a time [bytes].
+  std::uint64_t message_slice_bytes = 0;
 };
 
 class BagReader {

@@ -24,6 +24,9 @@ struct LidarTopic {
   ScanDecodeOptions decode;   ///< per-point time override (default: the driver conventions)
 };
 
+/// The slice a BagScanStream reads messages by when ReadLimits::message_slice_bytes is 0 [bytes].
+inline constexpr std::uint64_t kScanSliceBytes = 256 * 1024;
+
 class BagScanStream {
  public:
   BagScanStream(const std::vector<std::string>& bag_paths, const std::vector<LidarTopic>& lidars,
@@ -33,7 +36,9 @@ class BagScanStream {
   BagScanStream& operator=(BagScanStream&&) noexcept;
 
   /// The next scan of any selected lidar in log-time order; `lidar` indexes the constructor's
-  /// list. False at the end. Memory: the current chunk(s) and one decoded scan.
+  /// list. False at the end. Memory: the current chunk(s) and one decoded scan; a message in an
+  /// uncompressed chunk or a SQLite row is decoded a slice at a time, never held whole
+  /// (ReadLimits::message_slice_bytes; kScanSliceBytes when the limits give 0).
   bool next(std::size_t& lidar, Scan& scan);
   /// Rewinds to the first message and restricts next() to these lidars (indices into the
   /// constructor's list; the constructor selects all): one more front-to-back pass over the bags,

@@ -41,9 +41,15 @@ struct ScanDecodeOptions {
 /// Decodes one sensor_msgs/PointCloud2. Errors (kData) name the file and byte of `origin`.
 Scan decodePointCloud2(std::string_view data, MessageEncoding encoding, const ByteOrigin& origin,
                        const ScanDecodeOptions& options = {});
+/// The same from a message read by slices (BagMessage::body): the points are decoded a slice of
+/// body.slice_bytes at a time, so the message is never held whole beside the scan; the result is
+/// the whole-message decoder's, bit for bit, and so is every error (a message it cannot slice is
+/// read whole and decoded by it).
+Scan decodePointCloud2(const MessageBody& body, MessageEncoding encoding, const ByteOrigin& origin,
+                       const ScanDecodeOptions& options = {});
 /// Decodes one livox CustomMsg: per-point time = timebase + offset_time [ns], relative to header.stamp.
 Scan decodeLivoxCustom(std::string_view data, MessageEncoding encoding, const ByteOrigin& origin);
-/// Dispatch on the type.
+/// Dispatch on the type (a CustomMsg in a `body` is read whole).
 Scan decodeScan(const BagMessage& message, ScanMessageType type, MessageEncoding encoding,
                 const ScanDecodeOptions& options = {});
 
