@@ -102,6 +102,9 @@ int runCalibrateOnce(const CalibrateOptions& o) {
                    l.name, t.x(), t.y(), t.z(), rpy.x(), rpy.y(), rpy.z(), 1e3 * l.residual_rms_m_before,
                    1e3 * l.residual_rms_m, l.observability.description);
     }
+    spdlog::info("\ntime per stage:");
+    for (const StageTiming& st : r.runtime)
+      spdlog::info("  {:<40} {:8.2f} s", st.tableName(), st.seconds);
     for (const auto& w : r.warnings) spdlog::warn("warning: {}", w);
     spdlog::info("\nfiles written:");
     for (const auto& f : files) spdlog::info("  {}", f);

@@ -265,7 +265,8 @@ initial_guess:
   # static_search_radius_deg (deg, default 60) of the given guess (180 without one), scored by the
   # agreement of their surface normals with the base scan's; the static_search_candidates best
   # (default 24) go on to the overlap fits, and after the coarse fit only those within
-  # static_fine_share_margin (default 0.05) of the best inlier share get the fine fit.
+  # static_fine_share_margin (default 0.05) of the best inlier share get the fine fit (in the
+  # sweep search too).
   static_search_radius_deg: 60.0
   static_search_step_deg: 5.0
   static_search_candidates: 24

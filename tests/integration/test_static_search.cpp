@@ -4,9 +4,11 @@
 // rotation candidates must include the true rotation, and the whole search must recover X.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <iostream>
 
+#include "rigcal/pipeline/calibrate.h"
 #include "rigcal/pipeline/candidate_search.h"
 #include "rigcal/pipeline/initial_guess.h"
 #include "rigcal/pipeline/overlap_fit.h"
@@ -124,5 +126,87 @@ TEST(StaticSearch, ResultDoesNotDependOnTheThreadCount) {
     ASSERT_TRUE(many.ok) << many.message;
     EXPECT_TRUE(many.T_B_L.matrix() == one.T_B_L.matrix()) << threads << " threads";
     EXPECT_EQ(many.score, one.score) << threads << " threads";
+  }
+}
+
+// The guess times its parts, and calibrate() writes them under "initial extrinsics" as
+// "initial extrinsics / <part>", which the run's total leaves out.
+TEST(StaticSearch, TheGuessAndTheRunTimeItsParts) {
+  const SE3 guess = makeSE3(expSO3(Vec3(1, 1, 0).normalized() * (35.0 * kDeg)) * kTruth.linear(),
+                            kTruth.translation() + Vec3(0.2, -0.2, 0.1));
+  const KeyframedCapture cap = staticCapture(kTruth, guess);
+  const LidarInitialGuess g = estimateInitialExtrinsic(cap, 1, guess, InitialGuessSettings{});
+  ASSERT_TRUE(g.ok) << g.message;
+  std::vector<std::string> names;
+  for (const StageTiming& t : g.timing) {
+    names.push_back(t.name);
+    EXPECT_GE(t.seconds, 0.0) << t.name;
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"base map", "rotation candidates", "candidate scoring"}));
+
+  Capture capture;
+  capture.mode = CaptureMode::kStatic;
+  for (const KeyframedLidar& l : cap.lidars) {
+    LidarRecording r;
+    r.name = l.name;
+    r.initial_extrinsic = l.initial_extrinsic;
+    r.scans = l.scans;
+    capture.lidars.push_back(r);
+  }
+  CalibrateSettings settings;
+  const CalibrationRun run = calibrate(std::move(capture), settings);
+  const std::vector<StageTiming>& rt = run.result.runtime;
+  const auto stage = std::find_if(rt.begin(), rt.end(), [](const StageTiming& t) { return t.name == "initial extrinsics"; });
+  ASSERT_NE(stage, rt.end());
+  std::vector<std::string> parts;
+  double parts_s = 0.0;
+  for (auto it = stage + 1; it != rt.end() && it->isPart(); ++it) {
+    parts.push_back(it->name);
+    parts_s += it->seconds;
+  }
+  EXPECT_EQ(parts, (std::vector<std::string>{"initial extrinsics / base map", "initial extrinsics / rotation candidates",
+                                             "initial extrinsics / candidate scoring"}));
+  EXPECT_LE(parts_s, stage->seconds);
+  double stages_s = 0.0;
+  for (const StageTiming& t : rt)
+    if (t.name.find(" / ") == std::string::npos) stages_s += t.seconds;
+  EXPECT_DOUBLE_EQ(totalSeconds(rt), stages_s);
+  EXPECT_LT(totalSeconds(rt), stages_s + parts_s);
+}
+
+// Two lidars to estimate run side by side on a share of the threads each, against one base map
+// built once: each result equals its lidar's own estimate to the bit, for any thread count, and
+// only the first one's timing carries the shared "base map".
+TEST(StaticSearch, LidarsEstimatedSideBySideGiveEachOnesOwnResult) {
+  const SE3 second_truth = makeSE3(expSO3(Vec3(-0.5, 0.2, 1.0).normalized() * (120.0 * kDeg)), Vec3(-0.6, 0.5, 0.2));
+  const auto guessOf = [](const SE3& truth) {
+    return makeSE3(expSO3(Vec3(1, 1, 0).normalized() * (35.0 * kDeg)) * truth.linear(),
+                   truth.translation() + Vec3(0.2, -0.2, 0.1));
+  };
+  KeyframedCapture cap = staticCapture(kTruth, guessOf(kTruth));
+  KeyframedLidar third = cap.lidars[1];
+  third.name = "third";
+  third.scans[0].points = second_truth.inverse().cast<float>() * scene(3, 3000);
+  third.initial_extrinsic = guessOf(second_truth);
+  cap.lidars.push_back(third);
+  const InitialGuessSettings s;
+  std::vector<LidarInitialGuess> alone;
+  for (const int k : {1, 2}) alone.push_back(estimateInitialExtrinsic(cap, k, cap.lidars[k].initial_extrinsic, s, {}, 1));
+  for (const int threads : {1, 2, 3}) {
+    std::vector<LidarInitialGuess> details;
+    const std::vector<SE3> X = initialExtrinsics(cap, s, {}, &details, threads);
+    ASSERT_EQ(X.size(), 3u);
+    ASSERT_EQ(details.size(), 2u);
+    EXPECT_TRUE(X[0].matrix() == SE3::Identity().matrix());
+    for (std::size_t i = 0; i < 2; ++i) {
+      EXPECT_TRUE(X[i + 1].matrix() == alone[i].T_B_L.matrix()) << threads << " threads, lidar " << i + 1;
+      EXPECT_EQ(details[i].score, alone[i].score) << threads << " threads, lidar " << i + 1;
+      ASSERT_FALSE(details[i].timing.empty());
+      EXPECT_EQ(details[i].timing.front().name == "base map", i == 0) << threads << " threads, lidar " << i + 1;
+    }
+  }
+  for (const auto& [g, truth] : {std::pair{alone[0], kTruth}, std::pair{alone[1], second_truth}}) {
+    ASSERT_TRUE(g.ok) << g.message;
+    EXPECT_LT(Eigen::AngleAxisd((truth.inverse() * g.T_B_L).linear()).angle() / kDeg, 0.5) << g.name;
   }
 }

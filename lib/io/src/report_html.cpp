@@ -87,8 +87,7 @@ pre{background:#f7f7f7;padding:6px;font-size:13px}.note{font-size:13px;color:#55
 std::string report::html(const CalibrationResult& r, const MergedClouds& before, const MergedClouds& after,
                          const std::vector<SharedPlane>& planes, const ReportSettings& settings) {
   const std::vector<Figure> figs = renderFigures(r, before, after, planes, settings);
-  double total_s = 0;
-  for (const StageTiming& s : r.runtime) total_s += s.seconds;
+  const double total_s = totalSeconds(r.runtime);
   const bool ok = r.status == CalibrationStatus::kOk;
   std::string out = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>rigcal report: " +
                     esc(r.base_lidar) + " rig, " + toString(r.status) + "</title>\n" + kStyle + "</head><body>\n";

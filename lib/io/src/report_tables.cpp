@@ -97,10 +97,9 @@ Table covisibilityTable(const CalibrationResult& r) {
 Table runtimeTable(const CalibrationResult& r) {
   Table t;
   t.header = {"stage", "time [s]", "share"};
-  double total = 0;
-  for (const StageTiming& s : r.runtime) total += s.seconds;
+  const double total = totalSeconds(r.runtime);
   for (const StageTiming& s : r.runtime) {
-    t.rows.push_back({s.name, fixedText(s.seconds, 3), total > 0 ? fixedText(100.0 * s.seconds / total, 0) + " %" : "-"});
+    t.rows.push_back({s.tableName(), fixedText(s.seconds, 3), total > 0 ? fixedText(100.0 * s.seconds / total, 0) + " %" : "-"});
   }
   t.rows.push_back({"total", fixedText(total, 3), ""});
   return t;

@@ -103,8 +103,7 @@ std::string histogramLines(const report::Histogram& h) {
 }  // namespace
 
 std::string reportText(const CalibrationResult& r, const std::vector<SharedPlane>& planes) {
-  double total_s = 0;
-  for (const StageTiming& s : r.runtime) total_s += s.seconds;
+  const double total_s = totalSeconds(r.runtime);
   std::string out = "rigcal calibration report\n=========================\n\n";
   out += "status: " + std::string(toString(r.status)) + "   base lidar: " + r.base_lidar +
          "   lidars: " + std::to_string(r.lidars.size()) + "   keyframes: " + std::to_string(r.keyframe_stamps_ns.size()) +

@@ -43,6 +43,18 @@ double overallRms(const ResidualStats& r) {
   return n > 0.0 ? std::sqrt(s / n) : 0.0;
 }
 
+// The automatic estimates' parts, summed by name over the lidars (first-seen order).
+std::vector<StageTiming> partsOverLidars(const std::vector<LidarInitialGuess>& guesses) {
+  std::vector<StageTiming> out;
+  for (const LidarInitialGuess& g : guesses)
+    for (const StageTiming& t : g.timing) {
+      auto it = std::find_if(out.begin(), out.end(), [&](const StageTiming& o) { return o.name == t.name; });
+      if (it == out.end()) out.push_back(t);
+      else it->seconds += t.seconds;
+    }
+  return out;
+}
+
 void throwIfCancelled(const CancelFn& cancelled, const std::string& where) {
   if (cancelled && cancelled()) throw Error(ErrorKind::kInterrupted, "interrupted " + where);
 }
@@ -105,9 +117,12 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
   vs.noise_models.clear();
   // Initial extrinsics: the config's, or automatic (`auto`, static captures; initial_guess.h).
   const auto t_initial = Clock::now();
-  initial.T_B_L = initialExtrinsics(cap, settings.initial_guess, log, nullptr, settings.num_threads);
+  std::vector<LidarInitialGuess> guesses;
+  initial.T_B_L = initialExtrinsics(cap, settings.initial_guess, log, &guesses, settings.num_threads);
   redeskew(&run.capture, initial.T_B_L, 0.0, 0.0);  // timed scans of `auto` lidars (capture.h)
   result.runtime.push_back({"initial extrinsics", since(t_initial)});
+  for (const StageTiming& part : partsOverLidars(guesses))
+    result.runtime.push_back({"initial extrinsics / " + part.name, part.seconds});
   throwIfCancelled(settings.cancelled, "after the initial extrinsics");
   for (int k = 0; k < K; ++k) {
     vs.noise_models.push_back(pointNoiseModel(cap.lidars[k].noise));

@@ -1,10 +1,13 @@
 #include "rigcal/pipeline/initial_guess.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
-#include <limits>
+#include <exception>
+#include <mutex>
 
 #include "rigcal/core/error.h"
+#include "rigcal/core/parallel.h"
 #include "rigcal/pipeline/candidate_search.h"
 #include "rigcal/pipeline/overlap_fit.h"
 
@@ -36,6 +39,23 @@ constexpr double kGuessOdometryMapVoxelM = 0.2;
 /// Digits after the point in log and result messages.
 constexpr int kMessageDigits = 3;
 
+/// The time of each part of one estimate, in run order: lap(part) closes the part that ran since
+/// the previous lap (or the start).
+class PartClock {
+ public:
+  void lap(const std::string& part) {
+    const auto now = Clock::now();
+    parts_.push_back({part, std::chrono::duration<double>(now - last_).count()});
+    last_ = now;
+  }
+  std::vector<StageTiming> parts() const { return parts_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point last_ = Clock::now();
+  std::vector<StageTiming> parts_;
+};
+
 std::string fmt(double v, int digits = kMessageDigits) {
   std::string s = std::to_string(v);
   const auto dot = s.find('.');
@@ -43,7 +63,8 @@ std::string fmt(double v, int digits = kMessageDigits) {
 }
 
 LidarInitialGuess staticSearch(const KeyframedCapture& cap, int k, const std::optional<SE3>& prior,
-                               const InitialGuessSettings& s, const BaseMap& map, const LogFn& log, int num_threads) {
+                               const InitialGuessSettings& s, const BaseMap& map, const LogFn& log, int num_threads,
+                               PartClock& clock) {
   LidarInitialGuess out;
   out.name = cap.lidars[k].name;
   const PlacedScans scans = placedScans(cap, k, kStaticKeyframes, kStaticFineVoxelM, kStaticFinePoints);
@@ -55,8 +76,10 @@ LidarInitialGuess staticSearch(const KeyframedCapture& cap, int k, const std::op
   if (prior) candidates.push_back(X0);
   for (const Mat3& R : staticNormalRotationCandidates(cap, k, map, X0.linear(), radius, s, num_threads))
     candidates.push_back(makeSE3(R, X0.translation()));
+  clock.lap("rotation candidates");
   const SearchResult found = searchCandidates(candidates, scans, map, s, std::nullopt, kDefaultCandidateGateM,
                                               s.static_fine_share_margin, num_threads);
+  clock.lap("candidate scoring");
   if (log)
     log("initial guess " + out.name + ": static search over " + std::to_string(candidates.size()) +
         " rotations (surface-normal directions on a " + fmt(s.static_search_step_deg, 1) + " deg grid), best inlier share " +
@@ -76,23 +99,25 @@ LidarInitialGuess staticSearch(const KeyframedCapture& cap, int k, const std::op
   return out;
 }
 
-}  // namespace
+/// Why lidar k of the capture cannot be estimated, or "" when it can.
+std::string unusable(const KeyframedCapture& cap, int k) {
+  if (k <= 0 || k >= static_cast<int>(cap.lidars.size())) return "lidar index out of range";
+  if (cap.lidars[k].scans.empty()) return "no scans joined a keyframe";
+  return "";
+}
 
-LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, const std::optional<SE3>& prior,
-                                           const InitialGuessSettings& s, const LogFn& log, int num_threads) {
+BaseMap baseMap(const KeyframedCapture& cap, const InitialGuessSettings& s) {
+  return buildBaseMap(cap, s.base_map_voxel_m, s.overlap_icp.normal_neighbors);
+}
+
+/// estimateInitialExtrinsic of a usable lidar k against the base map.
+LidarInitialGuess estimate(const KeyframedCapture& cap, int k, const std::optional<SE3>& prior,
+                           const InitialGuessSettings& s, const BaseMap& map, const LogFn& log, int num_threads,
+                           PartClock& clock) {
   LidarInitialGuess out;
-  if (k <= 0 || k >= static_cast<int>(cap.lidars.size())) {
-    out.message = "lidar index out of range";
-    return out;
-  }
   const KeyframedLidar& l = cap.lidars[k];
   out.name = l.name;
-  if (l.scans.empty()) {
-    out.message = "no scans joined a keyframe";
-    return out;
-  }
-  const BaseMap map = buildBaseMap(cap, s.base_map_voxel_m, s.overlap_icp.normal_neighbors);
-  if (cap.T_W_B.size() <= 1 || l.scans.size() <= 1) return staticSearch(cap, k, prior, s, map, log, num_threads);
+  if (cap.T_W_B.size() <= 1 || l.scans.size() <= 1) return staticSearch(cap, k, prior, s, map, log, num_threads, clock);
 
   // 1. The lidar's own odometry over its keyframe scans. The first step's rotation has the base
   // step's angle (A X = X B conjugates A and B) about an unknown axis: candidates along 26 axes.
@@ -115,6 +140,7 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, c
     }
   }
   const OdometryResult odo = scanToMapOdometry(l.scans, od, log, "odometry " + l.name);
+  clock.lap("odometry");
   out.odometry_scans = static_cast<int>(odo.T_0_i.size());
   std::vector<SE3> T_W_B;
   std::vector<std::optional<SE3>> T_0_L;
@@ -125,23 +151,32 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, c
   // 2. Hand-eye, closed form then robust refinement.
   const std::vector<MotionPair> pairs = motionPairs(T_W_B, T_0_L, s.hand_eye);
   const HandEyeResult closed = solveHandEye(pairs, s.hand_eye);
-  if (closed.status == HandEyeStatus::kTooFewPairs || closed.status == HandEyeStatus::kFailed) {
+  const bool have_hand_eye = closed.status != HandEyeStatus::kTooFewPairs && closed.status != HandEyeStatus::kFailed;
+  if (!have_hand_eye && !odo.slipped) {
     out.message = "hand-eye: " + closed.message + (odo.ok ? "" : "; " + odo.message);
     out.hand_eye = closed;
+    clock.lap("hand-eye");
     // With overlap, the static search over the scans still works.
-    LidarInitialGuess st = staticSearch(cap, k, prior, s, map, log, num_threads);
+    LidarInitialGuess st = staticSearch(cap, k, prior, s, map, log, num_threads, clock);
     st.message = out.message + "; fell back to the static search: " + st.message;
     return st;
   }
-  HandEyeResult refined = refineHandEye(pairs, closed.X, s.hand_eye);
-  if (refined.status == HandEyeStatus::kFailed) refined = closed;
-  refined.X_closed_form = closed.X;
+  // An odometry that slipped before giving the hand-eye enough motions goes to the rotations from
+  // the surface normals below, as one whose hand-eye residual shows the slip.
+  HandEyeResult refined = closed;
+  if (have_hand_eye) {
+    refined = refineHandEye(pairs, closed.X, s.hand_eye);
+    if (refined.status == HandEyeStatus::kFailed) refined = closed;
+    refined.X_closed_form = closed.X;
+    out.T_B_L = refined.X;
+    if (log)
+      log("initial guess " + l.name + ": hand-eye over " + std::to_string(pairs.size()) + " motion pairs, residual " +
+          fmt(refined.rotation_rms_deg) + " deg / " + fmt(refined.translation_rms_m * 1000, 1) + " mm (" +
+          closed.message + ")");
+  }
   out.hand_eye = refined;
-  out.T_B_L = refined.X;
-  if (log)
-    log("initial guess " + l.name + ": hand-eye over " + std::to_string(pairs.size()) + " motion pairs, residual " +
-        fmt(refined.rotation_rms_deg) + " deg / " + fmt(refined.translation_rms_m * 1000, 1) + " mm (" +
-        closed.message + ")");
+  if (log && odo.slipped) log("initial guess " + l.name + ": " + odo.message);
+  clock.lap("hand-eye");
 
   // 3. Candidates. A turntable (or a vehicle on a plane) turns about one axis a, and A X = X B
   // then fixes the rotation about a only through the wobble and the translations, which can be
@@ -151,16 +186,21 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, c
   // candidate beside the hand-eye result (candidate 0, preferred on ties), translation from the
   // hand-eye equations for that rotation; each is scored by how well the lidar's keyframe scans,
   // placed through T_W_B(j) X, fit the base map (searchCandidates).
-  std::vector<SE3> candidates = {refined.X};
-  std::vector<std::string> origin = {"hand-eye"};
+  std::vector<SE3> candidates;
+  std::vector<std::string> origin;
+  if (have_hand_eye) {
+    candidates.push_back(refined.X);
+    origin.push_back("hand-eye");
+  }
   std::vector<Mat3> steps_A, steps_B;
   for (std::size_t i = 1; i < odo.T_0_i.size(); ++i) {
     steps_A.push_back((T_W_B[i - 1].inverse() * T_W_B[i]).linear());
     steps_B.push_back((odo.T_0_i[i - 1].inverse() * odo.T_0_i[i]).linear());
   }
   const std::optional<Vec3> axis_a = principalAxis(steps_A), axis_b = principalAxis(steps_B);
-  const bool slipped = refined.rotation_rms_deg > s.max_hand_eye_rotation_rms_deg;
-  if (axis_a && axis_b) {
+  const bool slipped = !have_hand_eye || refined.rotation_rms_deg > s.max_hand_eye_rotation_rms_deg;
+  // The circle needs the lidar's own sweep axis b, which an odometry that slipped does not give.
+  if (axis_a && axis_b && !slipped) {
     // The rotation-sweep prior: turning X about the sweep axis by phi turns every lidar step
     // translation t_B by phi, which no single t_X absorbs across the pairs (a residual of about
     // 2 |t_B| sin(phi / 2)). When every circle candidate at least one step from the hand-eye
@@ -175,7 +215,7 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, c
       handEyeResiduals(pairs, &r);
       nearest_other_m = std::min(nearest_other_m, r.translation_rms_m);
     }
-    const bool explained = !slipped && s.axis_search_skip_ratio > 0.0 &&
+    const bool explained = s.axis_search_skip_ratio > 0.0 &&
                            nearest_other_m >= s.axis_search_skip_ratio * refined.translation_rms_m;
     if (log && explained)
       log("initial guess " + l.name + ": the hand-eye explains the motions (translation residual " +
@@ -197,20 +237,24 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, c
       origin.push_back("surface-normal search");
     }
     if (log)
-      log("initial guess " + l.name + ": hand-eye residual " + fmt(refined.rotation_rms_deg) +
-          " deg (the lidar's odometry slipped): " + std::to_string(by_normals.size()) +
+      log("initial guess " + l.name + ": " +
+          (have_hand_eye ? "hand-eye residual " + fmt(refined.rotation_rms_deg) + " deg" : std::string("no hand-eye")) +
+          " (the lidar's odometry slipped): " + std::to_string(by_normals.size()) +
           " rotations from the surface normals added");
   }
   const PlacedScans scans =
       placedScans(cap, k, s.overlap_keyframes, std::max(kOverlapMinFineVoxelM, s.overlap_icp.source_voxel_m), kOverlapFinePoints);
+  clock.lap("rotation candidates");
   const SearchResult found =
-      searchCandidates(candidates, scans, map, s, std::size_t{0},
+      searchCandidates(candidates, scans, map, s, have_hand_eye ? std::optional<std::size_t>(0) : std::nullopt,
                        slipped ? kSlippedGateShareOfExtent * s.max_rig_extent_m : kDefaultCandidateGateM,
-                       std::numeric_limits<double>::infinity(), num_threads);
+                       s.static_fine_share_margin, num_threads);
+  clock.lap("candidate scoring");
   if (found.best.share < 0.0) {
     out.method = "hand-eye";
-    out.ok = true;
-    out.message = refined.message + "; " + closed.message + "; no overlap fit converged against the base map";
+    out.ok = have_hand_eye;
+    out.message = (have_hand_eye ? refined.message + "; " + closed.message : odo.message) +
+                  "; no overlap fit converged against the base map";
     return out;
   }
   // 4. The full overlap ICP from the winner (finer gate, more iterations).
@@ -219,51 +263,100 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, c
       overlapFit(scans.fine, scans.poses, map, start, s.overlap_icp.max_iterations,
                  s.overlap_icp.max_correspondence_distance_m, s.overlap_icp.min_correspondence_distance_m,
                  s.overlap_icp.huber_delta_m, kRefinedScoreDistanceM);
+  clock.lap("overlap ICP");
   const bool keep_fit = fit.ok && fit.share >= found.best.share - kCandidateShareTie &&
                         rotationDistance(fit.X, start) < s.overlap_max_rotation_deg * kDeg &&
                         translationDistance(fit.X, start) < s.overlap_max_translation_m;
   const OverlapResult& final_fit = keep_fit ? fit : found.best;
-  const bool from_hand_eye = found.winner == 0;
-  out.method = from_hand_eye ? "hand-eye + overlap ICP" : "hand-eye + " + origin[found.winner] + " + overlap ICP";
+  const bool from_hand_eye = have_hand_eye && found.winner == 0;
+  out.method = from_hand_eye   ? "hand-eye + overlap ICP"
+               : have_hand_eye ? "hand-eye + " + origin[found.winner] + " + overlap ICP"
+                               : origin[found.winner] + " + overlap ICP";
   out.T_B_L = final_fit.X;
   out.overlap_rmse_m = final_fit.rmse_m;
   out.overlap_scans = static_cast<int>(scans.poses.size());
   out.score = final_fit.share;
   out.ok = true;
-  out.message = refined.message + "; " + closed.message + "; " +
+  const std::string from = have_hand_eye ? fmt(rotationDistance(found.best.X, refined.X) / kDeg, 1) +
+                                               " deg from the hand-eye result, "
+                                         : std::string();
+  out.message = (have_hand_eye ? refined.message + "; " + closed.message : odo.message) + "; " +
                 (from_hand_eye ? std::string("hand-eye result fits best")
-                               : "rotation from the " + origin[found.winner] + " (" +
-                                     fmt(rotationDistance(found.best.X, refined.X) / kDeg, 1) +
-                                     " deg from the hand-eye result, best of " + std::to_string(candidates.size()) +
-                                     " candidates)") +
+                               : "rotation from the " + origin[found.winner] + " (" + from + "best of " +
+                                     std::to_string(candidates.size()) + " candidates)") +
                 "; overlap ICP over " + std::to_string(scans.poses.size()) + " scans, rmse " +
                 fmt(final_fit.rmse_m * 1000, 1) + " mm, inlier share " + fmt(final_fit.share);
   if (refined.status == HandEyeStatus::kDegenerate) out.message += "; " + closed.message;
   return out;
 }
 
+}  // namespace
+
+LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& cap, int k, const std::optional<SE3>& prior,
+                                           const InitialGuessSettings& s, const LogFn& log, int num_threads) {
+  LidarInitialGuess out;
+  out.message = unusable(cap, k);
+  if (!out.message.empty()) return out;
+  PartClock clock;
+  const BaseMap map = baseMap(cap, s);
+  clock.lap("base map");
+  out = estimate(cap, k, prior, s, map, log, num_threads, clock);
+  out.timing = clock.parts();
+  return out;
+}
+
 std::vector<SE3> initialExtrinsics(const KeyframedCapture& cap, const InitialGuessSettings& s,
                                    const LogFn& log, std::vector<LidarInitialGuess>* details, int num_threads) {
-  std::vector<SE3> out;
+  std::vector<SE3> out(cap.lidars.size(), SE3::Identity());
   const bool single_keyframe = cap.T_W_B.size() <= 1;
-  for (std::size_t k = 0; k < cap.lidars.size(); ++k) {
-    if (k == 0) {
-      out.push_back(SE3::Identity());
-      continue;
-    }
+  std::vector<int> todo;  // the lidars to estimate
+  for (std::size_t k = 1; k < cap.lidars.size(); ++k) {
     const std::optional<SE3>& prior = cap.lidars[k].initial_extrinsic;
-    if (prior && !single_keyframe) {
-      out.push_back(*prior);
-      continue;
+    if (prior && !single_keyframe) out[k] = *prior;
+    else todo.push_back(static_cast<int>(k));
+  }
+  if (todo.empty()) return out;
+  const auto fail = [&](int k, const std::string& why) {
+    throw Error(ErrorKind::kData, cap.source,
+                "lidars." + cap.lidars[k].name + ": the automatic initial guess failed: " + why +
+                    "; give the CAD extrinsic {translation_m, rpy_deg}");
+  };
+  for (const int k : todo)
+    if (const std::string why = unusable(cap, k); !why.empty()) fail(k, why);
+
+  // One base map for all of them, then the lidars side by side (each a share of the threads: its
+  // odometry and normals are serial, its candidate scoring parallel). Each estimate depends only
+  // on its own thread count's slots (forEachIndex), so the results do not depend on the split.
+  PartClock map_clock;
+  const BaseMap map = baseMap(cap, s);
+  map_clock.lap("base map");
+  const int lanes = std::clamp(num_threads, 1, static_cast<int>(todo.size()));
+  const int threads_per_lidar = std::max(1, num_threads / lanes);
+  std::mutex log_mutex;
+  const LogFn shared_log = [&](const std::string& m) {
+    const std::lock_guard<std::mutex> lock(log_mutex);
+    log(m);
+  };
+  std::vector<LidarInitialGuess> guesses(todo.size());
+  std::vector<std::exception_ptr> errors(todo.size());
+  parallelRanges(static_cast<int>(todo.size()), static_cast<int>(todo.size()), lanes, [&](int p, int, int) {
+    try {
+      PartClock clock;
+      guesses[p] = estimate(cap, todo[p], cap.lidars[todo[p]].initial_extrinsic, s, map, log ? shared_log : LogFn{},
+                            threads_per_lidar, clock);
+      guesses[p].timing = clock.parts();
+    } catch (...) {
+      errors[p] = std::current_exception();
     }
-    const LidarInitialGuess g = estimateInitialExtrinsic(cap, static_cast<int>(k), prior, s, log, num_threads);
-    if (!g.ok)
-      throw Error(ErrorKind::kData, cap.source,
-                  "lidars." + cap.lidars[k].name + ": the automatic initial guess failed: " + g.message +
-                      "; give the CAD extrinsic {translation_m, rpy_deg}");
+  });
+  guesses.front().timing.insert(guesses.front().timing.begin(), map_clock.parts().front());
+  for (std::size_t p = 0; p < todo.size(); ++p) {
+    if (errors[p]) std::rethrow_exception(errors[p]);
+    const LidarInitialGuess& g = guesses[p];
+    if (!g.ok) fail(todo[p], g.message);
     if (log) log("initial guess " + g.name + " (" + g.method + "): " + g.message);
     if (details) details->push_back(g);
-    out.push_back(g.T_B_L);
+    out[todo[p]] = g.T_B_L;
   }
   return out;
 }

@@ -20,6 +20,7 @@ constexpr double kCandidateVoxelM = 0.3;
 /// Progress is logged every this many scans [scans]; characters of the share / rmse in messages.
 constexpr std::size_t kLogEveryScans = 8;
 constexpr std::size_t kShareDigits = 4;
+constexpr std::size_t kAngleChars = 5;
 constexpr std::size_t kRmseDigits = 5;
 
 Eigen::Matrix3Xf transformed(const SE3& T, const Eigen::Matrix3Xf& p) { return T.cast<float>() * p; }
@@ -175,6 +176,18 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
       for (std::size_t q = 0; q < quick.size() && static_cast<int>(q) < s.candidates_refined; ++q)
         more.push_back(quick[q].start);
       tryGuesses(more, false);
+    }
+    if (check_angle && best_share >= 0.0 && !best_angle_ok) {
+      // A X = X B: the lidar turns by the base's angle at every step. No guess does here, so the
+      // odometry slipped (a wrong ICP minimum, or too little overlap); every later step would be
+      // registered to a map that carries the slip, so the run ends here.
+      const double angle = Eigen::AngleAxisd((T_prev.inverse() * best.T_target_source).linear()).angle();
+      out.failed_scan = static_cast<int>(i);
+      out.slipped = true;
+      out.message = label + ": scan " + std::to_string(i) + " slipped (the best registration turns by " +
+                    std::to_string(angle / kDeg).substr(0, kAngleChars) + " deg, the base by " +
+                    std::to_string(s.expected_step_angle_rad[i] / kDeg).substr(0, kAngleChars) + " deg)";
+      return out;
     }
     if (best_share < 0.0 || best_share < s.min_inlier_share) {
       out.failed_scan = static_cast<int>(i);

@@ -74,10 +74,24 @@ struct LidarPairResult {
   int shared_features = 0;
 };
 
+/// One row of the run's time per stage. A name "<stage> / <part>" is a part of the stage before
+/// it (e.g. "initial extrinsics / odometry"): its time is inside that stage's, so totals skip it.
 struct StageTiming {
   std::string name;
   double seconds = 0.0;
+
+  bool isPart() const { return name.find(" / ") != std::string::npos; }
+  /// The name for a table: a part as "  / <part>", under its stage.
+  std::string tableName() const { return isPart() ? "  / " + name.substr(name.find(" / ") + 3) : name; }
 };
+
+/// The run's time: the sum over the stages, parts left out [s].
+inline double totalSeconds(const std::vector<StageTiming>& stages) {
+  double s = 0.0;
+  for (const StageTiming& t : stages)
+    if (!t.isPart()) s += t.seconds;
+  return s;
+}
 
 struct StageHistory {
   std::string name;                        ///< e.g. "round 1 / joint"

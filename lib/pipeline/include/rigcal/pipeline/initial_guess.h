@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "rigcal/core/calibrate_settings.h"
+#include "rigcal/core/calibration_result.h"
 #include "rigcal/core/registration/hand_eye.h"
 #include "rigcal/core/scan.h"
 #include "rigcal/core/se3.h"
@@ -48,6 +49,10 @@ struct LidarInitialGuess {
   int overlap_scans = 0;           ///< scans whose overlap ICP was accepted
   double score = 0.0;              ///< static: inlier share of the winning candidate [-]
   std::string message;
+  /// Wall time of each part, in run order [s]: "base map", then on sweeps "odometry",
+  /// "hand-eye", and on both "rotation candidates" (generating them), "candidate scoring" (their
+  /// overlap fits), on sweeps "overlap ICP" (the final fit).
+  std::vector<StageTiming> timing;
 };
 
 /// Estimates T_B_L of lidar k (k >= 1) of the capture. `prior` is the config's guess (used as the
@@ -61,8 +66,10 @@ LidarInitialGuess estimateInitialExtrinsic(const KeyframedCapture& capture, int 
 /// The initial T_B_L of every lidar of the capture (capture order, the base's the identity): the
 /// capture's guess on sweep captures; the automatic estimate for `auto` and on static (single
 /// keyframe) captures, where a CAD guess can be tens of degrees off and centres the search.
-/// `details` (optional) receives one entry per lidar that was estimated. Throws rigcal::Error
-/// (kData) naming the lidar when an automatic estimate fails.
+/// `details` (optional) receives one entry per lidar that was estimated (the first one's timing
+/// starts with the "base map" they share). The estimated lidars run side by side, num_threads
+/// split between them; the result does not depend on the count. Throws rigcal::Error (kData)
+/// naming the first lidar (capture order) whose automatic estimate fails.
 std::vector<SE3> initialExtrinsics(const KeyframedCapture& capture, const InitialGuessSettings& settings,
                                    const LogFn& log = {}, std::vector<LidarInitialGuess>* details = nullptr,
                                    int num_threads = 1);

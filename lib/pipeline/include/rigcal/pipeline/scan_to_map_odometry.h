@@ -20,7 +20,10 @@ struct OdometryResult {
   std::vector<std::size_t> scan_index; ///< the scan of each entry of T_0_i (every scan unless strided)
   std::vector<double> rmse_m;          ///< ICP rmse of each step (0 for scan 0) [m]
   std::vector<double> inlier_share;    ///< inliers / downsampled points per step (1 for scan 0) [-]
-  int failed_scan = -1;                ///< first scan whose ICP failed (ok == false)
+  int failed_scan = -1;                ///< first scan whose ICP failed or slipped (ok == false)
+  /// The run ended at a step that no guess registered at its expected angle
+  /// (OdometrySettings::expected_step_angle_rad); T_0_i holds the scans before it.
+  bool slipped = false;
   std::string message;
 };
 
@@ -28,7 +31,7 @@ struct OdometryResult {
 /// all previous ones; with settings.max_stride > 1 only the scans about one stride apart
 /// (keyframe-only). Each registered scan is downsampled once (icp.source_voxel_m); a scan with
 /// per-point times is first motion-compensated to its stamp by the last registered step (constant
-/// velocity). Never throws; a failed step ends the run with ok = false.
+/// velocity). Never throws; a failed or slipped step ends the run with ok = false.
 OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometrySettings& settings = {},
                                  const LogFn& log = {}, const std::string& label = "odometry");
 

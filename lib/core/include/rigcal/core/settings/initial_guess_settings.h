@@ -32,7 +32,9 @@ struct OdometrySettings {
   /// Expected rotation angle of each step i-1 -> i (entry i; empty = no check) [rad]. A lidar on
   /// the rig turns by exactly the base's angle (A X = X B makes R_A and R_B conjugate), so a step
   /// whose angle differs by more than step_angle_tolerance_deg is a wrong ICP minimum; then the
-  /// first_step_candidates (applied to the previous pose) are tried as well.
+  /// first_step_candidates (applied to the previous pose) are tried as well, and when none turns
+  /// by the expected angle either, the odometry slipped there and the run ends
+  /// (OdometryResult::slipped).
   std::vector<double> expected_step_angle_rad;
   double step_angle_tolerance_deg = 1.5;  ///< [deg]
   /// An ICP step whose inliers are below this share of the downsampled scan is a failure [-].
