@@ -8,7 +8,8 @@ namespace rigcal::app {
 
 /// Runs one suite and prints a table on stdout, or with json one JSON object
 /// {"suite", "quick", ..., "tables": [{"title", "columns", "rows"}], "notes": [..]}.
-/// Returns 0, or 1 (usage) for an unknown suite or a missing sample_data folder.
-int runBenchSuite(const std::string& suite, bool quick, bool json);
+/// Returns 0, or 1 (usage) for an unknown suite or a missing sample_data folder. `real_sweep`: the
+/// pipeline suite's real sweep folder ("" = bench::findRealSweep(), "none" = skip it).
+int runBenchSuite(const std::string& suite, bool quick, bool json, const std::string& real_sweep = "");
 
 }  // namespace rigcal::app

@@ -31,6 +31,7 @@ struct BenchOptions {
   bool quick = false;
   bool json = false;
   std::string sample_data = "sample_data";  ///< folder with config.yaml and ground_truth.yaml
+  std::string real_sweep;                   ///< pipeline suite: "" = bench::findRealSweep(), "none" = skip
 };
 
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -190,7 +191,7 @@ void printTable(const bench::SolverSuiteResult& r) {
 int runBench(const BenchOptions& o) {
   if (o.suite == "association" || o.suite == "registration" || o.suite == "pipeline" || o.suite == "read") {
 #ifdef RIGCAL_HAVE_BENCH_SUITES
-    return runBenchSuite(o.suite, o.quick, o.json);
+    return runBenchSuite(o.suite, o.quick, o.json, o.real_sweep);
 #else
     std::cerr << "rigcal bench: suite '" << o.suite << "' is not implemented yet (available: solver)\n";
     return kUsage;
@@ -226,6 +227,9 @@ Command registerBench(CLI::App& parent) {
   app->add_option("--sample-data", o->sample_data,
                   "folder with config.yaml and ground_truth.yaml of the solver suite's scene")
       ->capture_default_str();
+  app->add_option("--real-sweep", o->real_sweep,
+                  "pipeline suite: a real sweep folder with config.yaml, calibrated from its start and from auto "
+                  "(default: $RIGCAL_REAL_SWEEP, else ../shared/data/mlcc-scene2 beside the source tree; none: skip)");
   app->add_flag("--json", o->json, "print one JSON object instead of the tables");
   return Command{app, [o]() { return runBench(*o); }};
 }

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -184,7 +185,68 @@ json lidarErrors(const bench::CalibrationErrors& e) {
   return o;
 }
 
-json pipelineJson(bool quick) {
+// The stage names of both runs, in run order (a name only the second run has follows the one
+// before it in that run).
+std::vector<std::string> stageUnion(const std::vector<bench::PipelineStage>& a,
+                                    const std::vector<bench::PipelineStage>& b) {
+  std::vector<std::string> names;
+  for (const auto& st : a) names.push_back(st.name);
+  auto at = names.begin();
+  for (const auto& st : b) {
+    const auto found = std::find(names.begin(), names.end(), st.name);
+    at = found != names.end() ? found + 1 : names.insert(at, st.name) + 1;
+  }
+  return names;
+}
+
+json stageSeconds(const std::vector<bench::PipelineStage>& stages, const std::string& name) {
+  for (const auto& st : stages)
+    if (st.name == name) return cell(st.wall_s);
+  return nullptr;
+}
+
+json realSweepRun(const bench::RealSweepRun& r) {
+  json stages = json::array();
+  for (const auto& st : r.stages) stages.push_back({{"name", st.name}, {"wall_s", number(st.wall_s)}});
+  return {{"name", r.name},     {"time", timing(r.time)},         {"peak_rss_bytes", number(r.peak_rss_bytes)},
+          {"status", r.status}, {"keyframes", r.keyframes},       {"stages", stages}};
+}
+
+// The real sweep's part of the pipeline suite: raw numbers into j, its tables and notes appended.
+void addRealSweep(const bench::RealSweepResult& r, int threads, json* j, json* tables, json* notes) {
+  json errors = json::object(), error_rows = json::array();
+  for (std::size_t k = 0; k < r.auto_vs_config.size(); ++k) {
+    errors[r.from_config.lidars[k]] = error(r.auto_vs_config[k]);
+    error_rows.push_back({r.from_config.lidars[k], cell(r.auto_vs_config[k].deg), cell(1e3 * r.auto_vs_config[k].m)});
+  }
+  (*j)["real_sweep"] = {{"dir", r.dir},
+                        {"runs", json::array({realSweepRun(r.from_config), realSweepRun(r.from_auto)})},
+                        {"auto_vs_config", errors},
+                        {"cpu_ratio_auto_to_config", number(r.cpu_ratio)}};
+  json stage_rows = json::array();
+  for (const std::string& name : stageUnion(r.from_config.stages, r.from_auto.stages))
+    stage_rows.push_back({StageTiming{name, 0.0}.tableName(), stageSeconds(r.from_config.stages, name),
+                          stageSeconds(r.from_auto.stages, name)});
+  json run_rows = json::array();
+  for (const bench::RealSweepRun* run : {&r.from_config, &r.from_auto})
+    run_rows.push_back({run->name, cell(run->time.cpu_s), cell(run->time.wall_s),
+                        run->peak_rss_bytes < 0.0 ? json(nullptr) : cell(run->peak_rss_bytes / 1e6), run->status});
+  run_rows.push_back({"auto / config start (CPU)", cell(r.cpu_ratio), nullptr, nullptr, ""});
+  const std::string name = std::filesystem::path(r.dir).filename().string();
+  const std::string what = name + " (" + std::to_string(r.from_config.keyframes) + " keyframes, " +
+                           std::to_string(threads) + " thread" + (threads == 1 ? "" : "s") + ")";
+  tables->push_back(table("Real sweep " + what + ": time per stage, from the config's start and from auto (wall)",
+                          {"stage", "config start [s]", "auto [s]"}, stage_rows));
+  tables->push_back(table("Real sweep " + what + ": end to end (read + calibrate())",
+                          {"run", "CPU [s]", "wall [s]", "peak RSS [MB]", "status"}, run_rows));
+  tables->push_back(table("Real sweep " + what + ": the auto result from the config start's",
+                          {"lidar", "[deg]", "[mm]"}, error_rows));
+  notes->push_back("Real sweep " + r.dir + ": config.yaml as it is, then with every non-base lidar's "
+                   "initial_extrinsic: auto (poses and everything else unchanged). Peak RSS is the process's "
+                   "VmHWM, reset before each run.");
+}
+
+json pipelineJson(bool quick, const std::string& real_sweep) {
   bench::PipelineSuiteSettings s;
   s.sample_dir = bench::findSampleData();
   if (s.sample_dir.empty()) throw Error(ErrorKind::kUsage, "sample_data not found: set RIGCAL_SAMPLE_DATA");
@@ -206,7 +268,7 @@ json pipelineJson(bool quick) {
   for (const auto& st : r.stages) {
     stages.push_back({{"name", st.name}, {"wall_s", number(st.wall_s)}});
     stage_rows.push_back({st.name, cell(st.wall_s)});
-    stage_sum += st.wall_s;
+    if (!StageTiming{st.name, st.wall_s}.isPart()) stage_sum += st.wall_s;
   }
   j["stages"] = stages;
   json ba = json::array(), ba_rows = json::array();
@@ -261,7 +323,8 @@ json pipelineJson(bool quick) {
              {"lidar", "start [deg]", "start [mm]", "rigcal [deg]", "rigcal [mm]", "ICP-based [deg]",
               "ICP-based [mm]"},
              cmp_rows)});
-  j["notes"] = json::array(
+  json tables = j["tables"];
+  json notes = json::array(
       {"rigcal calibrate() times include reading the sweep, keyframes and the ICP initial trajectory "
        "(first stage row); the ICP-based baseline starts from that same capture and the same initial "
        "extrinsics, so its time excludes the read. speedup_vs_icp_calibration compares the baseline's CPU "
@@ -274,6 +337,17 @@ json pipelineJson(bool quick) {
            cell(s.icp.scan_voxel_m).dump() + " m.",
        "Stage rows are the runtime entries calibrate() records; they need not add up to the total (the "
        "before/after residual statistics are not timed separately). Sum of rows: " + cell(stage_sum).dump() + " s."});
+  // The real sweep: given, found beside the source tree, or none (a note says so).
+  const std::string real_dir = real_sweep.empty() ? bench::findRealSweep() : real_sweep == "none" ? "" : real_sweep;
+  if (quick) {
+    notes.push_back("Real sweep: not run with --quick.");
+  } else if (real_dir.empty()) {
+    notes.push_back("Real sweep: none found (--real-sweep DIR or $RIGCAL_REAL_SWEEP).");
+  } else {
+    addRealSweep(bench::runRealSweep(real_dir, s.num_threads), s.num_threads, &j, &tables, &notes);
+  }
+  j["tables"] = tables;
+  j["notes"] = notes;
   j["total_s"] = number(r.total_s);
   return j;
 }
@@ -356,7 +430,7 @@ void printTables(const json& j) {
 
 }  // namespace
 
-int runBenchSuite(const std::string& suite, bool quick, bool json_output) {
+int runBenchSuite(const std::string& suite, bool quick, bool json_output, const std::string& real_sweep) {
   json j;
   if (suite == "association")
     j = associationJson(quick);
@@ -366,7 +440,7 @@ int runBenchSuite(const std::string& suite, bool quick, bool json_output) {
     j = registrationJson(quick);
   else if (suite == "pipeline") {
     try {
-      j = pipelineJson(quick);
+      j = pipelineJson(quick, real_sweep);
     } catch (const Error& e) {
       if (e.kind() != ErrorKind::kUsage) throw;
       std::cerr << "rigcal bench: " << e.what() << "\n";

@@ -1,5 +1,4 @@
 #include <malloc.h>
-#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -14,6 +13,7 @@
 #include "rigcal/io/config.h"
 #include "rigcal/io/load_capture.h"
 #include "rigcal/io/point_file_write.h"
+#include "measure.h"
 
 namespace rigcal::bench {
 
@@ -21,14 +21,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-double cpuNow() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-double wallNow() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+using measure::processCpu;
+using measure::procStatusBytes;
+using measure::resetPeakRss;
+using measure::wallNow;
 
 // Scans of a lidar in a 30 m room: points on a sphere shell 2..30 m, intensity, time in [0, 0.1) s.
 std::vector<Scan> makeScans(int scans, int points) {
@@ -59,23 +55,6 @@ std::size_t sizeOnDisk(const fs::path& p) {
   for (const auto& e : fs::recursive_directory_iterator(p))
     if (e.is_regular_file()) n += static_cast<std::size_t>(e.file_size());
   return n;
-}
-
-// A line "<key>: N kB" of /proc/self/status [bytes]; -1 when absent.
-double procStatusBytes(const std::string& key) {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind(key + ":", 0) == 0) return 1024.0 * std::stod(line.substr(key.size() + 1));
-  return -1.0;
-}
-
-// Resets the process's peak resident set size (VmHWM) to its current one (Linux >= 4.0).
-bool resetPeakRss() {
-  std::ofstream f("/proc/self/clear_refs");
-  f << "5";
-  f.flush();
-  return static_cast<bool>(f);
 }
 
 // The peak resident memory a streaming pass over `config` adds [bytes], -1 when not measurable:
@@ -163,9 +142,9 @@ ReadSuiteResult runReadSuite(const ReadSuiteSettings& settings) {
   for (int rep = 0; rep < std::max(settings.repeats, 1); ++rep) {
     for (std::size_t f = 0; f < inputs.size(); ++f) {
       const Config config = parseConfig(inputs[f].yaml, "bench-read.yaml", dir.string());
-      const double c0 = cpuNow(), w0 = wallNow();
+      const double c0 = processCpu(), w0 = wallNow();
       const Capture capture = io::loadCapture(config);
-      cpu[f].push_back(cpuNow() - c0);
+      cpu[f].push_back(processCpu() - c0);
       wall[f].push_back(wallNow() - w0);
       points[f] = 0;
       sums[f] = 0.0;

@@ -1,6 +1,5 @@
 #include "rigcal/bench/suites.h"
 
-#include <time.h>
 #include <unistd.h>
 
 #include <Eigen/Eigenvalues>
@@ -25,6 +24,7 @@
 #include "rigcal/sim/rig_yaml.h"
 #include "rigcal/pipeline/calibrate.h"
 #include "rigcal/sim/simulator.h"
+#include "measure.h"
 
 namespace rigcal::bench {
 
@@ -34,31 +34,8 @@ namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
 
-double processCpu() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-double wallNow() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-class Stopwatch {
- public:
-  Stopwatch() : cpu0_(processCpu()), wall0_(wallNow()) {}
-  Timing elapsed() const { return Timing{processCpu() - cpu0_, wallNow() - wall0_}; }
-
- private:
-  double cpu0_, wall0_;
-};
-
-template <typename F>
-Timing timed(F&& f) {
-  const Stopwatch w;
-  f();
-  return w.elapsed();
-}
+using measure::Stopwatch;
+using measure::timed;
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;

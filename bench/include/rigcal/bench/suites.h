@@ -199,6 +199,36 @@ struct PipelineSuiteResult {
 /// Throws rigcal::Error when the sample folder cannot be read.
 PipelineSuiteResult runPipelineSuite(const PipelineSuiteSettings& settings);
 
+/// One end-to-end run on a real sweep: reading the capture (io::loadCapture) and calibrate().
+struct RealSweepRun {
+  std::string name;                    ///< "config start" or "auto"
+  std::vector<PipelineStage> stages;   ///< "read", then calibrate()'s runtime entries (parts included)
+  Timing time;                         ///< read + calibrate()
+  double peak_rss_bytes = -1.0;        ///< the process's peak resident memory during the run [bytes]; -1 unknown
+  std::string status;
+  int keyframes = 0;
+  std::vector<std::string> lidars;     ///< non-base lidars
+  std::vector<SE3> T_B_L;              ///< their results
+};
+
+/// A real sweep (a folder with config.yaml) calibrated twice in one process: from the config's
+/// initial extrinsics, and with every non-base lidar's `initial_extrinsic: auto` (everything else,
+/// poses included, as the config says). The second run's time against the first's is the cost of
+/// the automatic initial guess on real data.
+struct RealSweepResult {
+  std::string dir;
+  RealSweepRun from_config, from_auto;
+  std::vector<PoseError> auto_vs_config;  ///< per non-base lidar: the auto result from the config's
+  double cpu_ratio = 0.0;                 ///< from_auto.time.cpu_s / from_config.time.cpu_s [-]
+};
+
+/// Throws rigcal::Error when the folder's config cannot be read; `num_threads` as calibrate's.
+RealSweepResult runRealSweep(const std::string& dir, int num_threads);
+
+/// The real sweep of the pipeline suite: $RIGCAL_REAL_SWEEP, else ../shared/data/mlcc-scene2
+/// beside the source tree of the running binary (build/bin/rigcal); "" when none has a config.yaml.
+std::string findRealSweep();
+
 /// sample_data: $RIGCAL_SAMPLE_DATA, else ./sample_data, else <dir of the running binary>/../../
 /// sample_data (build/bin/rigcal in the source tree); "" when none has a config.yaml.
 std::string findSampleData();
