@@ -7,46 +7,17 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include "rigcal/pipeline/stop_detection.h"
 #include "rigcal/sim/simulator.h"
+#include "support/counted_heap.h"
 #include "support/recorded_sweep.h"
 
-// Every operator new of this binary counts its bytes: live and the peak since resetPeak().
-namespace {
-std::atomic<std::int64_t> g_live{0}, g_peak{0};
-constexpr std::size_t kHeader = alignof(std::max_align_t);
-
-void* countedAlloc(std::size_t n) {
-  void* p = std::malloc(n + kHeader);
-  if (!p) throw std::bad_alloc();
-  *static_cast<std::size_t*>(p) = n;
-  const std::int64_t now = g_live.fetch_add(static_cast<std::int64_t>(n)) + static_cast<std::int64_t>(n);
-  std::int64_t peak = g_peak.load();
-  while (now > peak && !g_peak.compare_exchange_weak(peak, now)) {
-  }
-  return static_cast<char*>(p) + kHeader;
-}
-void countedFree(void* q) {
-  if (!q) return;
-  void* p = static_cast<char*>(q) - kHeader;
-  g_live.fetch_sub(static_cast<std::int64_t>(*static_cast<std::size_t*>(p)));
-  std::free(p);
-}
-void resetPeak() { g_peak.store(g_live.load()); }
-}  // namespace
-
-void* operator new(std::size_t n) { return countedAlloc(n); }
-void* operator new[](std::size_t n) { return countedAlloc(n); }
-void operator delete(void* p) noexcept { countedFree(p); }
-void operator delete[](void* p) noexcept { countedFree(p); }
-void operator delete(void* p, std::size_t) noexcept { countedFree(p); }
-void operator delete[](void* p, std::size_t) noexcept { countedFree(p); }
 
 using namespace rigcal;
+using rigcal::test::g_live;
+using rigcal::test::g_peak;
+using rigcal::test::resetPeak;
 using rigcal::test::recordedSweep;
 
 namespace {
