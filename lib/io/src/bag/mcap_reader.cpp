@@ -237,10 +237,10 @@ class McapReader final : public BagReader {
         Block b;
         b.offset = off;
         b.length = total;
-        std::string records;
-        const ChunkHeader h = decodeChunk(rec, off, records);
+        std::string storage;
+        ChunkHeader h;
+        scanChunkRecords(chunkRecords(rec, off, storage, &h), off, &b);
         b.start_time = h.start_time;
-        scanChunkRecords(records, off, &b);
         blocks_.push_back(b);
       } else if (op == kHeader || op == kFooter || !knownOrPrivate(op)) {
         bagFailAt(path(), off, opcodeName(op) + " in the data section");
@@ -275,6 +275,25 @@ class McapReader final : public BagReader {
                                    std::to_string(h.uncompressed_crc));
     }
     return h;
+  }
+
+  /// The records of the Chunk record `rec` (at file offset `off`), CRC checked: for an uncompressed
+  /// chunk a view into `rec` (no copy), else decompressed into `storage`. *header: the chunk's header.
+  std::string_view chunkRecords(std::string_view rec, std::uint64_t off, std::string& storage, ChunkHeader* header) const {
+    Cursor r(rec.substr(kRecordHeader), at(off + kRecordHeader));
+    const ChunkHeader h = parseChunk(r);
+    if (header) *header = h;
+    if (!h.compression.empty() || h.records.size() != h.uncompressed_size) {  // decodeChunk names a size mismatch
+      decodeChunk(rec, off, storage);
+      return storage;
+    }
+    if (h.uncompressed_crc != 0) {
+      const std::uint32_t crc = crc32(h.records);
+      if (crc != h.uncompressed_crc)
+        bagFailAt(path(), off, "bad CRC: chunk records CRC is " + std::to_string(crc) + ", the Chunk says " +
+                                   std::to_string(h.uncompressed_crc));
+    }
+    return h.records;
   }
 
   /// Linear scan of one chunk's records: channels, schemas, counts; the block's earliest time.
@@ -392,23 +411,8 @@ class McapReader final : public BagReader {
       std::string_view rec = readAt(b.offset, kRecordHeader + len, *raw, "Chunk");
       if (rec.data() != raw->data()) raw->assign(rec.data(), rec.size());
       rec = *raw;
-      Cursor hc(rec.substr(kRecordHeader), at(b.offset + kRecordHeader));
-      const ChunkHeader h = parseChunk(hc);
-      if (h.compression.empty() && h.uncompressed_crc == 0 && h.records.size() == h.uncompressed_size) {
-        records = h.records;  // uncompressed, no CRC: the messages are views into the record
-        buffer = raw;
-      } else if (h.compression.empty()) {
-        if (h.records.size() != h.uncompressed_size) decodeChunk(rec, b.offset, *buffer);  // names the size mismatch
-        const std::uint32_t crc = crc32(h.records);
-        if (crc != h.uncompressed_crc)
-          bagFailAt(path(), b.offset, "bad CRC: chunk records CRC is " + std::to_string(crc) + ", the Chunk says " +
-                                          std::to_string(h.uncompressed_crc));
-        records = h.records;
-        buffer = raw;
-      } else {
-        decodeChunk(rec, b.offset, *buffer);
-        records = *buffer;
-      }
+      records = chunkRecords(rec, b.offset, *buffer, nullptr);
+      if (records.data() != buffer->data()) buffer = raw;  // uncompressed: the messages are views into the record
       origin = ByteOrigin{path(), 0, static_cast<std::int64_t>(b.offset)};
     } else {
       const std::string_view v = readAt(b.offset, b.length, *buffer, "Message records");

@@ -206,14 +206,14 @@ class Ros1Reader final : public BagReader {
   }
 
   void scanLinear(std::uint64_t off, std::uint64_t size) {
-    std::string buf, chunk;
+    std::string buf, storage;
     while (off < size) {
       Record r;
       const std::uint64_t n = readRecord(off, buf, r);
       if (r.op == kChunk) {
         Block b;
         b.offset = off;
-        decodeChunk(r, buf, off, chunk);
+        const std::string_view chunk = decodeChunk(r, buf, off, storage);
         Cursor c(chunk, ByteOrigin{path(), 0, static_cast<std::int64_t>(off)});
         bool first = true;
         while (!c.atEnd()) {
@@ -244,13 +244,17 @@ class Ros1Reader final : public BagReader {
     }
   }
 
-  void decodeChunk(const Record& r, const std::string& buf, std::uint64_t off, std::string& out) const {
+  /// The chunk's records: for an uncompressed chunk a view of r.data (no copy), else decompressed
+  /// into `out`.
+  std::string_view decodeChunk(const Record& r, const std::string& buf, std::uint64_t off, std::string& out) const {
     Cursor hc(buf, at(off));
     const auto cit = r.fields.find("compression");
     if (cit == r.fields.end()) bagFailAt(path(), off, "chunk record lacks 'compression'");
     const auto size = fieldAs<std::uint32_t>(r.fields, "size", hc);
     check(off, size);
-    decompressChunk(cit->second, r.data, size, out, at(off + r.data_pos));
+    if (cit->second == "none" && r.data.size() == size) return r.data;
+    decompressChunk(cit->second, r.data, size, out, at(off + r.data_pos));  // names a size mismatch
+    return out;
   }
 
   /// load() of an uncompressed chunk without holding it (ReadLimits::message_slice_bytes > 0): its
@@ -332,7 +336,7 @@ class Ros1Reader final : public BagReader {
     readRecord(b.offset, raw, r);
     if (r.op != kChunk) bagFailAt(path(), b.offset, "the chunk info points at " + opName(r.op) + ", not a chunk record");
     auto buffer = std::make_shared<std::string>();
-    decodeChunk(r, raw, b.offset, *buffer);
+    if (const std::string_view v = decodeChunk(r, raw, b.offset, *buffer); v.data() != buffer->data()) buffer->assign(v);
     const ByteOrigin origin{path(), 0, static_cast<std::int64_t>(b.offset)};
     Cursor c(*buffer, origin);
     while (!c.atEnd()) {
