@@ -5,6 +5,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -30,15 +31,26 @@ struct ExpectedBag {
 };
 
 /// A fixture directory written by tests/fixtures/<writer> (one of the Python writers), written
-/// if absent (recognised by its expected.txt); an empty string after a FAIL.
+/// if absent (recognised by its expected.txt); an empty string after a FAIL. The writer fills a
+/// directory of this process's own that is then renamed into place, so test binaries run in
+/// parallel (ctest -j) never write into one directory together: the first rename wins and the
+/// others use its result.
 inline std::string writtenFixtureDir(const std::string& dir_path, const std::string& writer) {
   namespace fs = std::filesystem;
   const fs::path dir = dir_path;
   if (fs::exists(dir / "expected.txt")) return dir.string();
+  const fs::path mine = dir.string() + ".writing." + std::to_string(::getpid());
+  std::error_code ec;
+  fs::remove_all(mine, ec);
   const std::string cmd = std::string(RIGCAL_PYTHON) + " " + RIGCAL_SOURCE_DIR + "/tests/fixtures/" + writer + " " +
-                          dir.string() + " 2>&1";
+                          mine.string() + " 2>&1";
   const int rc = std::system(cmd.c_str());
-  if (rc != 0 || !fs::exists(dir / "expected.txt")) {
+  if (rc == 0 && fs::exists(mine / "expected.txt")) {
+    if (fs::exists(dir) && !fs::exists(dir / "expected.txt")) fs::remove_all(dir, ec);  // an interrupted writer's
+    fs::rename(mine, dir, ec);  // fails when another process renamed its copy first
+  }
+  fs::remove_all(mine, ec);
+  if (!fs::exists(dir / "expected.txt")) {
     ADD_FAILURE() << "the fixture writer " << writer << " failed (exit " << rc << "): `" << cmd
                   << "`; install its Python packages with scripts/install-test-deps.sh";
     return {};
