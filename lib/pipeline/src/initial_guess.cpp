@@ -324,9 +324,9 @@ std::vector<SE3> initialExtrinsics(const KeyframedCapture& cap, const InitialGue
   for (const int k : todo)
     if (const std::string why = unusable(cap, k); !why.empty()) fail(k, why);
 
-  // One base map for all of them, then the lidars side by side (each a share of the threads: its
-  // odometry and normals are serial, its candidate scoring parallel). Each estimate depends only
-  // on its own thread count's slots (forEachIndex), so the results do not depend on the split.
+  // One base map for all of them, then the lidars side by side, each on a share of the threads
+  // (its odometry and normals are serial, its candidate scoring parallel). An estimate's result is
+  // the same on any thread count (its parallel loops fill fixed slots), so the split changes none.
   PartClock map_clock;
   const BaseMap map = baseMap(cap, s);
   map_clock.lap("base map");
