@@ -80,12 +80,16 @@ KeyframedCapture staticCapture(const SE3& X_true, const std::optional<SE3>& gues
 
 const SE3 kTruth = makeSE3(expSO3(Vec3(0.3, -0.8, 1.9).normalized() * (70.0 * kDeg)), Vec3(0.4, -0.9, 0.3));
 
+// The guess of the tests: 35 deg away from `truth` about a tilted axis, the lever arm 0.3 m off.
+SE3 guessOf(const SE3& truth) {
+  return makeSE3(expSO3(Vec3(1, 1, 0).normalized() * (35.0 * kDeg)) * truth.linear(),
+                 truth.translation() + Vec3(0.2, -0.2, 0.1));
+}
+
 }  // namespace
 
 TEST(StaticSearch, NormalCandidatesContainTheTrueRotation) {
-  // The guess: 35 deg away about a tilted axis, the lever arm 0.3 m off.
-  const SE3 guess = makeSE3(expSO3(Vec3(1, 1, 0).normalized() * (35.0 * kDeg)) * kTruth.linear(),
-                            kTruth.translation() + Vec3(0.2, -0.2, 0.1));
+  const SE3 guess = guessOf(kTruth);
   const KeyframedCapture cap = staticCapture(kTruth, guess);
   const InitialGuessSettings s;
   const BaseMap map = buildBaseMap(cap, s.base_map_voxel_m, s.overlap_icp.normal_neighbors);
@@ -100,8 +104,7 @@ TEST(StaticSearch, NormalCandidatesContainTheTrueRotation) {
 }
 
 TEST(StaticSearch, RecoversTheExtrinsicFromAGuessThirtyFiveDegreesOff) {
-  const SE3 guess = makeSE3(expSO3(Vec3(1, 1, 0).normalized() * (35.0 * kDeg)) * kTruth.linear(),
-                            kTruth.translation() + Vec3(0.2, -0.2, 0.1));
+  const SE3 guess = guessOf(kTruth);
   const KeyframedCapture cap = staticCapture(kTruth, guess);
   const LidarInitialGuess g = estimateInitialExtrinsic(cap, 1, guess, InitialGuessSettings{});
   ASSERT_TRUE(g.ok) << g.message;
@@ -115,8 +118,7 @@ TEST(StaticSearch, RecoversTheExtrinsicFromAGuessThirtyFiveDegreesOff) {
 // The candidate searches run on the configured threads and pick in candidate order: the result
 // is the same to the bit for any thread count.
 TEST(StaticSearch, ResultDoesNotDependOnTheThreadCount) {
-  const SE3 guess = makeSE3(expSO3(Vec3(1, 1, 0).normalized() * (35.0 * kDeg)) * kTruth.linear(),
-                            kTruth.translation() + Vec3(0.2, -0.2, 0.1));
+  const SE3 guess = guessOf(kTruth);
   const KeyframedCapture cap = staticCapture(kTruth, guess);
   const InitialGuessSettings s;
   const LidarInitialGuess one = estimateInitialExtrinsic(cap, 1, guess, s, {}, 1);
@@ -132,8 +134,7 @@ TEST(StaticSearch, ResultDoesNotDependOnTheThreadCount) {
 // The guess times its parts, and calibrate() writes them under "initial extrinsics" as
 // "initial extrinsics / <part>", which the run's total leaves out.
 TEST(StaticSearch, TheGuessAndTheRunTimeItsParts) {
-  const SE3 guess = makeSE3(expSO3(Vec3(1, 1, 0).normalized() * (35.0 * kDeg)) * kTruth.linear(),
-                            kTruth.translation() + Vec3(0.2, -0.2, 0.1));
+  const SE3 guess = guessOf(kTruth);
   const KeyframedCapture cap = staticCapture(kTruth, guess);
   const LidarInitialGuess g = estimateInitialExtrinsic(cap, 1, guess, InitialGuessSettings{});
   ASSERT_TRUE(g.ok) << g.message;
@@ -179,10 +180,6 @@ TEST(StaticSearch, TheGuessAndTheRunTimeItsParts) {
 // only the first one's timing carries the shared "base map".
 TEST(StaticSearch, LidarsEstimatedSideBySideGiveEachOnesOwnResult) {
   const SE3 second_truth = makeSE3(expSO3(Vec3(-0.5, 0.2, 1.0).normalized() * (120.0 * kDeg)), Vec3(-0.6, 0.5, 0.2));
-  const auto guessOf = [](const SE3& truth) {
-    return makeSE3(expSO3(Vec3(1, 1, 0).normalized() * (35.0 * kDeg)) * truth.linear(),
-                   truth.translation() + Vec3(0.2, -0.2, 0.1));
-  };
   KeyframedCapture cap = staticCapture(kTruth, guessOf(kTruth));
   KeyframedLidar third = cap.lidars[1];
   third.name = "third";

@@ -82,8 +82,7 @@ class FileSpanBody final : public MessageBody {
   std::string_view read(std::uint64_t offset, std::uint64_t n, std::string& buffer) const override {
     if (offset > size_ || n > size_ - offset)
       bagFailAt(src_.name(), offset_ + offset, std::string("read past the end of ") + what_);
-    const std::string_view v = src_.read(offset_ + offset, n, buffer, what_);
-    return v;
+    return src_.read(offset_ + offset, n, buffer, what_);
   }
 
  private:
@@ -103,8 +102,7 @@ std::shared_ptr<const MessageBody> fileSpanBody(const ByteSource& source, std::u
 
 bool SourceWindow::view(std::uint64_t offset, std::uint64_t n, std::string_view* out) {
   if (offset < at_ || offset > end_ || n > end_ - offset) return false;
-  const std::uint64_t have_at = at_;
-  if (offset + n > have_at + have_.size() || offset < have_at) {
+  if (offset + n > at_ + have_.size()) {
     const std::uint64_t want = std::min(end_ - offset, std::max(n, window_));
     have_ = src_.read(offset, want, buf_, "chunk records");  // into buf_, or a view of an in-memory source
     at_ = offset;

@@ -4,6 +4,20 @@
 
 namespace rigcal::bag {
 
+bool takeMessageBytes(const ByteSource& source, SourceWindow& window, std::uint64_t at, std::uint64_t n,
+                      std::uint64_t slice, const char* what, PendingMessage& p) {
+  if (n > slice) {
+    p.body = fileSpanBody(source, at, n, slice, what);
+    return true;
+  }
+  std::string_view v;
+  if (!window.view(at, n, &v)) return false;
+  auto copy = std::make_shared<std::string>(v);
+  p.data = *copy;
+  p.buffer = std::move(copy);
+  return true;
+}
+
 void ChunkMerger::reset(std::vector<BlockRef> blocks, Loader loader) {
   std::stable_sort(blocks.begin(), blocks.end(),
                    [](const BlockRef& a, const BlockRef& b) { return a.start_time_ns < b.start_time_ns; });

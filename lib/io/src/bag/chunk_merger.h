@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "byte_source.h"
 #include "rigcal/io/bag/bag_reader.h"
 
 namespace rigcal::bag {
@@ -35,6 +36,12 @@ struct BlockRef {
   std::int64_t start_time_ns = 0;
   std::size_t id = 0;  ///< passed back to the loader
 };
+
+/// The bytes of a message read from an uncompressed chunk through `window`: bytes [at, at + n) of
+/// `source` as a body read by slices of `slice` bytes when longer than that (`what` names them in
+/// errors), else a copy out of the window. False when the window cannot give them.
+bool takeMessageBytes(const ByteSource& source, SourceWindow& window, std::uint64_t at, std::uint64_t n,
+                      std::uint64_t slice, const char* what, PendingMessage& p);
 
 class ChunkMerger {
  public:

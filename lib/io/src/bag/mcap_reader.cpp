@@ -378,14 +378,7 @@ class McapReader final : public BagReader {
           const std::uint64_t data_pos = pos + kRecordHeader + kMessageHeader, data_n = n - kMessageHeader;
           p.origin = origin;
           p.origin.offset = data_pos;
-          if (data_n > slice) {
-            p.body = fileSpanBody(*src_, records_at + data_pos, data_n, slice, "Message data");
-          } else {
-            if (!w.view(records_at + data_pos, data_n, &v)) return false;
-            auto copy = std::make_shared<std::string>(v);
-            p.data = *copy;
-            p.buffer = std::move(copy);
-          }
+          if (!takeMessageBytes(*src_, w, records_at + data_pos, data_n, slice, "Message data", p)) return false;
           got.push_back(std::move(p));
         }
       } else if (op != kSchema && op != kChannel && op < 0x80) {

@@ -306,14 +306,7 @@ class Ros1Reader final : public BagReader {
             p.log_time_ns = rosTime(fieldAs<std::uint64_t>(f, "time", hc));
             p.topic = conn_topic_.at(conn);
             p.origin = ByteOrigin{path(), data_pos, static_cast<std::int64_t>(b.offset)};
-            if (dl > slice) {
-              p.body = fileSpanBody(*src_, data_at + data_pos, dl, slice, "message data");
-            } else {
-              if (!w.view(data_at + data_pos, dl, &v)) return false;
-              auto copy = std::make_shared<std::string>(v);
-              p.data = *copy;
-              p.buffer = std::move(copy);
-            }
+            if (!takeMessageBytes(*src_, w, data_at + data_pos, dl, slice, "message data", p)) return false;
             got.push_back(std::move(p));
           }
         } else if (op != kConnection) {
