@@ -10,7 +10,8 @@ bash scripts/install-test-deps.sh
 if [ "${1:-}" = "--all" ]; then
   ctest --test-dir build --output-on-failure --timeout 3000
 else
-  ctest --test-dir build --output-on-failure --timeout 600 -LE slow
+  # In parallel: the fixture writers and output folders are per test, and no test times itself.
+  ctest --test-dir build --output-on-failure --timeout 600 -LE slow --parallel "$(nproc)"
 fi
 # Fuzz smoke (docs/reliability.md): the five libFuzzer targets, 75 s in total, in build-fuzz.
 bash scripts/fuzz.sh

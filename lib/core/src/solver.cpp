@@ -10,20 +10,6 @@
 
 namespace rigcal {
 
-bool LmSettings::isValid(std::string* why) const {
-  auto fail = [&](const char* m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (max_iterations < 1) return fail("max_iterations must be >= 1");
-  if (!(initial_damping > 0.0)) return fail("initial_damping must be > 0");
-  if (!(diagonal_floor > 0.0)) return fail("diagonal_floor must be > 0");
-  if (!(max_damping > initial_damping)) return fail("max_damping must exceed initial_damping");
-  if (step_tolerance_rad < 0.0 || step_tolerance_m < 0.0 || relative_cost_tolerance < 0.0)
-    return fail("tolerances must be >= 0");
-  return true;
-}
-
 const char* toString(LmStatus s) {
   switch (s) {
     case LmStatus::kConvergedStep: return "converged (step)";

@@ -1,12 +1,28 @@
-// isValid of the ICP, initial-guess and keyframe settings (core/settings/*.h).
+// isValid of the ICP, initial-guess and keyframe settings (core/settings/*.h) and of the LM solver
+// (core/solver.h), apart from the solver so that the config parser needs none of its code.
 #include "rigcal/core/settings/icp_settings.h"
 #include "rigcal/core/settings/initial_guess_settings.h"
 #include "rigcal/core/settings/keyframe_settings.h"
 #include "rigcal/core/settings/settings_check.h"
+#include "rigcal/core/solver.h"
 
 namespace rigcal {
 
 using detail::SettingsCheck;
+
+bool LmSettings::isValid(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (!(initial_damping > 0.0)) return fail("initial_damping must be > 0");
+  if (!(diagonal_floor > 0.0)) return fail("diagonal_floor must be > 0");
+  if (!(max_damping > initial_damping)) return fail("max_damping must exceed initial_damping");
+  if (step_tolerance_rad < 0.0 || step_tolerance_m < 0.0 || relative_cost_tolerance < 0.0)
+    return fail("tolerances must be >= 0");
+  return true;
+}
 
 bool IcpSettings::isValid(std::string* why) const {
   return SettingsCheck(why)
