@@ -3,9 +3,10 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <thread>
 
-#include "rigcal/core/parallel.h"
 #include "rigcal/pipeline/icp.h"
 
 namespace rigcal {
@@ -23,6 +24,7 @@ class DirectionSet {
   DirectionSet(const Eigen::Matrix3Xd& normals, double cell_deg) : cell_(cell_deg * kDeg) {
     rows_ = static_cast<int>(std::ceil(M_PI / cell_));
     cols_ = static_cast<int>(std::ceil(2.0 * M_PI / cell_));
+    buildTables();
     std::vector<char> hit(static_cast<std::size_t>(rows_ * cols_), 0);
     for (Eigen::Index i = 0; i < normals.cols(); ++i) {
       if (normals.col(i).squaredNorm() < kMinNormalSquaredNorm) continue;
@@ -43,13 +45,56 @@ class DirectionSet {
   bool contains(const Vec3& n) const { return occupied_[cell(n)] != 0; }
 
  private:
+  // The cell is row floor(acos(z) / cell) and column floor((atan2(y, x) + pi) / cell). The scoring
+  // asks for it about 10^7 times, so two tables answer it without trigonometry: one over z and one
+  // over a pseudo-angle of (x, y) that grows with the azimuth. An entry holds the row (column) its
+  // whole interval, widened by kTableMargin, lies in, or -1 when a cell boundary crosses it; then
+  // (and for y == 0, where atan2's sign of zero picks the column) the formula answers. The formula
+  // is monotone in z and in the azimuth, so the tables give the formula's cell.
+  static constexpr int kTableSize = 4096;
+  static constexpr double kTableMargin = 1e-9;
+
+  int row(double z) const { return std::clamp(static_cast<int>(std::acos(z) / cell_), 0, rows_ - 1); }
+  int col(double x, double y) const {
+    return std::clamp(static_cast<int>((std::atan2(y, x) + M_PI) / cell_), 0, cols_ - 1);
+  }
+  // In [0, 4), increasing with atan2(y, x) + pi, for y != 0: the azimuth of (-x, -y) measured
+  // along the diamond |a| + |b| = 1.
+  static double pseudoAngle(double x, double y) {
+    const double a = -x, b = -y;
+    if (b > 0.0) return a >= 0.0 ? b / (a + b) : 1.0 - a / (b - a);
+    return a < 0.0 ? 2.0 - b / (-a - b) : 3.0 + a / (a - b);
+  }
+  void buildTables() {
+    row_table_.resize(kTableSize);
+    col_table_.resize(kTableSize);
+    for (int i = 0; i < kTableSize; ++i) {
+      const double z0 = -1.0 + 2.0 * i / kTableSize - kTableMargin, z1 = -1.0 + 2.0 * (i + 1) / kTableSize + kTableMargin;
+      const int r0 = row(std::max(z0, -1.0)), r1 = row(std::min(z1, 1.0));
+      row_table_[i] = r0 == r1 ? r0 : -1;
+      // (x, y) on the diamond at pseudo-angle p, taken modulo 4.
+      const auto at = [&](double p) {
+        p = std::fmod(p + 4.0, 4.0);
+        const double a = p < 2.0 ? 1.0 - p : p - 3.0;
+        const double b = p < 1.0 ? p : p < 3.0 ? 2.0 - p : p - 4.0;
+        return col(-a, -b);
+      };
+      const int c0 = at(4.0 * i / kTableSize - kTableMargin), c1 = at(4.0 * (i + 1) / kTableSize + kTableMargin);
+      col_table_[i] = c0 == c1 ? c0 : -1;
+    }
+  }
   std::size_t cell(const Vec3& n) const {
-    const int r = std::clamp(static_cast<int>(std::acos(std::clamp(n.z(), -1.0, 1.0)) / cell_), 0, rows_ - 1);
-    const int c = std::clamp(static_cast<int>((std::atan2(n.y(), n.x()) + M_PI) / cell_), 0, cols_ - 1);
+    if (!n.allFinite()) return 0;
+    const double z = std::clamp(n.z(), -1.0, 1.0);
+    int r = row_table_[std::min(kTableSize - 1, static_cast<int>((z + 1.0) * (kTableSize / 2)))];
+    if (r < 0) r = row(z);
+    int c = n.y() != 0.0 ? col_table_[std::min(kTableSize - 1, static_cast<int>(pseudoAngle(n.x(), n.y()) * (kTableSize / 4)))] : -1;
+    if (c < 0) c = col(n.x(), n.y());
     return static_cast<std::size_t>(r * cols_ + c);
   }
   double cell_;
   int rows_ = 0, cols_ = 0;
+  std::vector<int> row_table_, col_table_;
   std::vector<char> occupied_;
 };
 
@@ -98,15 +143,30 @@ class DirectionDensity {
   std::vector<float> density_;
 };
 
-// fn(i) for every i in [0, n) on num_threads threads; fn writes only to slot i, so the results
-// do not depend on the thread count.
+// fn(i) for every i in [0, n) on the budget's own threads, each taking the next index when it is
+// free (candidates differ in cost); while indices are left, the calling thread also takes any
+// thread its pool has spare, so a step gains the cores a finished lidar gave back even when it
+// began before. fn writes only to slot i, so the results do not depend on the thread count or the
+// order.
 template <class Fn>
-void forEachIndex(std::size_t n, int num_threads, Fn&& fn) {
-  constexpr int kPartsPerThread = 8;  // load balance: candidates differ in cost
-  const int parts = std::max(1, std::min(static_cast<int>(n), std::max(1, num_threads) * kPartsPerThread));
-  parallelRanges(static_cast<int>(n), parts, num_threads, [&](int, int b, int e) {
-    for (int i = b; i < e; ++i) fn(static_cast<std::size_t>(i));
-  });
+void forEachIndex(std::size_t n, const ThreadBudget& threads, Fn&& fn) {
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t i = next++; i < n; i = next++) fn(i);
+  };
+  std::vector<std::thread> helpers;
+  for (std::size_t t = 1; t < std::min<std::size_t>(n, static_cast<std::size_t>(threads.own)); ++t)
+    helpers.emplace_back(work);
+  int borrowed = 0;
+  for (std::size_t i = next++; i < n; i = next++) {
+    if (threads.pool && next < n && threads.pool->take(1) == 1) {
+      helpers.emplace_back(work);
+      ++borrowed;
+    }
+    fn(i);
+  }
+  for (std::thread& h : helpers) h.join();
+  if (threads.pool) threads.pool->give(borrowed);
 }
 
 // The rotations Exp(v) R0 (Exp(v) without R0) for v on a cubic grid of `step` [rad] inside the
@@ -114,7 +174,7 @@ void forEachIndex(std::size_t n, int num_threads, Fn&& fn) {
 // order on ties).
 template <class Score>
 std::vector<std::pair<double, Mat3>> scoredGrid(double step, double radius, const std::optional<Mat3>& R0,
-                                                int num_threads, Score&& score) {
+                                                const ThreadBudget& threads, Score&& score) {
   std::vector<std::pair<double, Mat3>> scored;
   const int n = static_cast<int>(std::floor(radius / step));
   for (int a = -n; a <= n; ++a)
@@ -124,7 +184,7 @@ std::vector<std::pair<double, Mat3>> scoredGrid(double step, double radius, cons
         if (v.norm() > radius + kBallTolerance) continue;
         scored.push_back({0.0, R0 ? Mat3(expSO3(v) * *R0) : expSO3(v)});
       }
-  forEachIndex(scored.size(), num_threads, [&](std::size_t i) { scored[i].first = score(scored[i].second); });
+  forEachIndex(scored.size(), threads, [&](std::size_t i) { scored[i].first = score(scored[i].second); });
   std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
   return scored;
 }
@@ -145,14 +205,14 @@ std::vector<Mat3> separatedBest(const std::vector<std::pair<double, Mat3>>& scor
 
 SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedScans& scans, const BaseMap& map,
                               const InitialGuessSettings& s, std::optional<std::size_t> always,
-                              double coarse_gate_m, double fine_share_margin, int num_threads) {
+                              double coarse_gate_m, double fine_share_margin, ThreadBudget threads) {
   // Every fit is independent: each stage fits its candidates in parallel, then picks in order.
   struct Fit {
     OverlapResult fit;
     std::size_t index;
   };
   std::vector<Fit> scored(candidates.size());
-  forEachIndex(candidates.size(), num_threads, [&](std::size_t c) {
+  forEachIndex(candidates.size(), threads, [&](std::size_t c) {
     scored[c] = {overlapFit(scans.coarse, scans.poses, map, candidates[c], s.static_candidate_iterations, coarse_gate_m,
                             kCandidateMinGateM, kCandidateHuberM, s.static_score_distance_m),
                  c};
@@ -165,7 +225,7 @@ SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedSc
   std::vector<Fit> coarse;
   for (std::size_t r = 0; r < scored.size(); ++r)
     if (static_cast<int>(r) < refine || (always && scored[r].index == *always)) coarse.push_back(scored[r]);
-  forEachIndex(coarse.size(), num_threads, [&](std::size_t r) {
+  forEachIndex(coarse.size(), threads, [&](std::size_t r) {
     coarse[r].fit = overlapFit(scans.coarse, scans.poses, map, coarse[r].fit.X, kRefineIterations, kRefineCoarseGateM,
                                kRefineCoarseMinGateM, kRefineHuberM, kRefinedScoreDistanceM);
   });
@@ -174,7 +234,7 @@ SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedSc
   std::vector<Fit> fine;
   for (const Fit& c : coarse)
     if (!(c.fit.share < best_coarse - fine_share_margin) || (always && c.index == *always)) fine.push_back(c);
-  forEachIndex(fine.size(), num_threads, [&](std::size_t r) {
+  forEachIndex(fine.size(), threads, [&](std::size_t r) {
     fine[r].fit = overlapFit(scans.fine, scans.poses, map, fine[r].fit.X, kRefineIterations, kRefineFineGateM,
                              kRefineFineMinGateM, kRefineHuberM, kRefinedScoreDistanceM);
   });
@@ -192,7 +252,7 @@ SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedSc
 }
 
 std::vector<Mat3> normalRotationCandidates(const KeyframedCapture& cap, int k, const BaseMap& map,
-                                           const InitialGuessSettings& s, int num_threads) {
+                                           const InitialGuessSettings& s, ThreadBudget threads) {
   const KeyframedLidar& l = cap.lidars[k];
   const DirectionSet base(map.normals, s.normal_search_cell_deg);
   std::vector<Vec3> local;     // lidar normals, lidar frame
@@ -208,7 +268,7 @@ std::vector<Mat3> normalRotationCandidates(const KeyframedCapture& cap, int k, c
       to_world.push_back(cap.T_W_B[l.keyframe[i]].linear());
     }
   }
-  const auto scored = scoredGrid(s.normal_search_step_deg * kDeg, M_PI, std::nullopt, num_threads, [&](const Mat3& R) {
+  const auto scored = scoredGrid(s.normal_search_step_deg * kDeg, M_PI, std::nullopt, threads, [&](const Mat3& R) {
     int hits = 0;
     for (std::size_t q = 0; q < local.size(); ++q) hits += base.contains(to_world[q] * (R * local[q]));
     return local.empty() ? 0.0 : static_cast<double>(hits) / local.size();
@@ -245,7 +305,7 @@ std::vector<SE3> sweepAxisCandidates(const std::vector<MotionPair>& pairs, const
 }
 
 std::vector<Mat3> staticNormalRotationCandidates(const KeyframedCapture& cap, int k, const BaseMap& map, const Mat3& R0,
-                                                 double radius, const InitialGuessSettings& s, int num_threads) {
+                                                 double radius, const InitialGuessSettings& s, ThreadBudget threads) {
   const KeyframedLidar& l = cap.lidars[k];
   const DirectionDensity base(map.normals, s.normal_search_cell_deg);
   std::vector<Vec3> world;  // lidar normals turned by R_W_B(j) of their keyframe, then R applied inside
@@ -265,7 +325,7 @@ std::vector<Mat3> staticNormalRotationCandidates(const KeyframedCapture& cap, in
       to_world.push_back(cap.T_W_B[l.keyframe[i]].linear());
     }
   }
-  const auto scored = scoredGrid(s.static_search_step_deg * kDeg, radius, R0, num_threads, [&](const Mat3& R) {
+  const auto scored = scoredGrid(s.static_search_step_deg * kDeg, radius, R0, threads, [&](const Mat3& R) {
     double sum = 0.0;
     for (std::size_t q = 0; q < world.size(); ++q) sum += base(to_world[q] * (R * world[q]));
     return world.empty() ? 0.0 : sum / static_cast<double>(world.size());

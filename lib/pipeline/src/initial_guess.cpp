@@ -1,6 +1,7 @@
 #include "rigcal/pipeline/initial_guess.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -10,6 +11,7 @@
 #include "rigcal/core/parallel.h"
 #include "rigcal/pipeline/candidate_search.h"
 #include "rigcal/pipeline/overlap_fit.h"
+#include "rigcal/pipeline/thread_budget.h"
 
 namespace rigcal {
 
@@ -63,8 +65,8 @@ std::string fmt(double v, int digits = kMessageDigits) {
 }
 
 LidarInitialGuess staticSearch(const KeyframedCapture& cap, int k, const std::optional<SE3>& prior,
-                               const InitialGuessSettings& s, const BaseMap& map, const LogFn& log, int num_threads,
-                               PartClock& clock) {
+                               const InitialGuessSettings& s, const BaseMap& map, const LogFn& log,
+                               const ThreadBudget& threads, PartClock& clock) {
   LidarInitialGuess out;
   out.name = cap.lidars[k].name;
   const PlacedScans scans = placedScans(cap, k, kStaticKeyframes, kStaticFineVoxelM, kStaticFinePoints);
@@ -74,11 +76,11 @@ LidarInitialGuess staticSearch(const KeyframedCapture& cap, int k, const std::op
   // own rotation beside them, then the overlap fits (short coarse, refined, fine on the best).
   std::vector<SE3> candidates;
   if (prior) candidates.push_back(X0);
-  for (const Mat3& R : staticNormalRotationCandidates(cap, k, map, X0.linear(), radius, s, num_threads))
+  for (const Mat3& R : staticNormalRotationCandidates(cap, k, map, X0.linear(), radius, s, threads))
     candidates.push_back(makeSE3(R, X0.translation()));
   clock.lap("rotation candidates");
   const SearchResult found = searchCandidates(candidates, scans, map, s, std::nullopt, kDefaultCandidateGateM,
-                                              s.static_fine_share_margin, num_threads);
+                                              s.static_fine_share_margin, threads);
   clock.lap("candidate scoring");
   if (log)
     log("initial guess " + out.name + ": static search over " + std::to_string(candidates.size()) +
@@ -112,12 +114,12 @@ BaseMap baseMap(const KeyframedCapture& cap, const InitialGuessSettings& s) {
 
 /// estimateInitialExtrinsic of a usable lidar k against the base map.
 LidarInitialGuess estimate(const KeyframedCapture& cap, int k, const std::optional<SE3>& prior,
-                           const InitialGuessSettings& s, const BaseMap& map, const LogFn& log, int num_threads,
-                           PartClock& clock) {
+                           const InitialGuessSettings& s, const BaseMap& map, const LogFn& log,
+                           const ThreadBudget& threads, PartClock& clock) {
   LidarInitialGuess out;
   const KeyframedLidar& l = cap.lidars[k];
   out.name = l.name;
-  if (cap.T_W_B.size() <= 1 || l.scans.size() <= 1) return staticSearch(cap, k, prior, s, map, log, num_threads, clock);
+  if (cap.T_W_B.size() <= 1 || l.scans.size() <= 1) return staticSearch(cap, k, prior, s, map, log, threads, clock);
 
   // 1. The lidar's own odometry over its keyframe scans. The first step's rotation has the base
   // step's angle (A X = X B conjugates A and B) about an unknown axis: candidates along 26 axes.
@@ -125,9 +127,12 @@ LidarInitialGuess estimate(const KeyframedCapture& cap, int k, const std::option
   od.icp.source_voxel_m = std::max(od.icp.source_voxel_m, kGuessOdometrySourceVoxelM);
   od.map_voxel_m = std::max(od.map_voxel_m, kGuessOdometryMapVoxelM);
   od.expected_step_angle_rad.assign(1, 0.0);
-  for (std::size_t i = 1; i < l.scans.size(); ++i)
-    od.expected_step_angle_rad.push_back(
-        Eigen::AngleAxisd((cap.T_W_B[l.keyframe[i - 1]].inverse() * cap.T_W_B[l.keyframe[i]]).linear()).angle());
+  std::vector<Vec3> step_axis(1, Vec3::Zero());
+  for (std::size_t i = 1; i < l.scans.size(); ++i) {
+    const Eigen::AngleAxisd step((cap.T_W_B[l.keyframe[i - 1]].inverse() * cap.T_W_B[l.keyframe[i]]).linear());
+    od.expected_step_angle_rad.push_back(step.angle());
+    step_axis.push_back(step.axis());
+  }
   {
     const double angle = od.expected_step_angle_rad[1];
     if (angle > kMinFirstStepAngleDeg * kDeg) {
@@ -139,7 +144,7 @@ LidarInitialGuess estimate(const KeyframedCapture& cap, int k, const std::option
           }
     }
   }
-  const OdometryResult odo = scanToMapOdometry(l.scans, od, log, "odometry " + l.name);
+  const OdometryResult odo = scanToMapOdometry(l.scans, od, log, "odometry " + l.name, step_axis);
   clock.lap("odometry");
   out.odometry_scans = static_cast<int>(odo.T_0_i.size());
   std::vector<SE3> T_W_B;
@@ -157,7 +162,7 @@ LidarInitialGuess estimate(const KeyframedCapture& cap, int k, const std::option
     out.hand_eye = closed;
     clock.lap("hand-eye");
     // With overlap, the static search over the scans still works.
-    LidarInitialGuess st = staticSearch(cap, k, prior, s, map, log, num_threads, clock);
+    LidarInitialGuess st = staticSearch(cap, k, prior, s, map, log, threads, clock);
     st.message = out.message + "; fell back to the static search: " + st.message;
     return st;
   }
@@ -231,7 +236,7 @@ LidarInitialGuess estimate(const KeyframedCapture& cap, int k, const std::option
   // Odometry that slipped leaves a large hand-eye residual: then also the rotations whose normals
   // fit the base map's (translation from zero; the overlap fit's gate reaches the lever arm).
   if (slipped) {
-    const std::vector<Mat3> by_normals = normalRotationCandidates(cap, k, map, s, num_threads);
+    const std::vector<Mat3> by_normals = normalRotationCandidates(cap, k, map, s, threads);
     for (const Mat3& R : by_normals) {
       candidates.push_back(makeSE3(R, Vec3::Zero()));
       origin.push_back("surface-normal search");
@@ -248,7 +253,7 @@ LidarInitialGuess estimate(const KeyframedCapture& cap, int k, const std::option
   const SearchResult found =
       searchCandidates(candidates, scans, map, s, have_hand_eye ? std::optional<std::size_t>(0) : std::nullopt,
                        slipped ? kSlippedGateShareOfExtent * s.max_rig_extent_m : kDefaultCandidateGateM,
-                       s.static_fine_share_margin, num_threads);
+                       s.static_fine_share_margin, threads);
   clock.lap("candidate scoring");
   if (found.best.share < 0.0) {
     out.method = "hand-eye";
@@ -324,14 +329,18 @@ std::vector<SE3> initialExtrinsics(const KeyframedCapture& cap, const InitialGue
   for (const int k : todo)
     if (const std::string why = unusable(cap, k); !why.empty()) fail(k, why);
 
-  // One base map for all of them, then the lidars side by side, each on a share of the threads
-  // (its odometry and normals are serial, its candidate scoring parallel). An estimate's result is
-  // the same on any thread count (its parallel loops fill fixed slots), so the split changes none.
+  // One base map for all of them, then the lidars side by side: `lanes` threads each take the next
+  // lidar, with a fixed share of the threads for its parallel steps (its odometry and normals are
+  // serial, its candidate scoring parallel). The threads the shares leave over, and each lane's
+  // share once no lidar is left for it, go to a pool the running estimates' parallel steps borrow
+  // from, so a lidar that finishes early does not leave its cores idle. An estimate's result is
+  // the same on any thread count (its parallel loops fill fixed slots), so none of this changes one.
   PartClock map_clock;
   const BaseMap map = baseMap(cap, s);
   map_clock.lap("base map");
   const int lanes = std::clamp(num_threads, 1, static_cast<int>(todo.size()));
   const int threads_per_lidar = std::max(1, num_threads / lanes);
+  ThreadPool spare(num_threads - lanes * threads_per_lidar);
   std::mutex log_mutex;
   const LogFn shared_log = [&](const std::string& m) {
     const std::lock_guard<std::mutex> lock(log_mutex);
@@ -339,15 +348,19 @@ std::vector<SE3> initialExtrinsics(const KeyframedCapture& cap, const InitialGue
   };
   std::vector<LidarInitialGuess> guesses(todo.size());
   std::vector<std::exception_ptr> errors(todo.size());
-  parallelRanges(static_cast<int>(todo.size()), static_cast<int>(todo.size()), lanes, [&](int p, int, int) {
-    try {
-      PartClock clock;
-      guesses[p] = estimate(cap, todo[p], cap.lidars[todo[p]].initial_extrinsic, s, map, log ? shared_log : LogFn{},
-                            threads_per_lidar, clock);
-      guesses[p].timing = clock.parts();
-    } catch (...) {
-      errors[p] = std::current_exception();
+  std::atomic<std::size_t> next{0};
+  parallelRanges(lanes, lanes, lanes, [&](int, int, int) {
+    for (std::size_t p = next++; p < todo.size(); p = next++) {
+      try {
+        PartClock clock;
+        guesses[p] = estimate(cap, todo[p], cap.lidars[todo[p]].initial_extrinsic, s, map, log ? shared_log : LogFn{},
+                              ThreadBudget(threads_per_lidar, &spare), clock);
+        guesses[p].timing = clock.parts();
+      } catch (...) {
+        errors[p] = std::current_exception();
+      }
     }
+    spare.give(threads_per_lidar);
   });
   guesses.front().timing.insert(guesses.front().timing.begin(), map_clock.parts().front());
   for (std::size_t p = 0; p < todo.size(); ++p) {

@@ -64,7 +64,7 @@ Eigen::Matrix3Xf compensated(const Scan& scan, const SE3& D, double dt_s) {
 }  // namespace
 
 OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometrySettings& s, const LogFn& log,
-                                 const std::string& label) {
+                                 const std::string& label, const std::vector<Vec3>& expected_step_axis) {
   OdometryResult out;
   if (scans.empty()) {
     out.message = "no scans";
@@ -78,6 +78,8 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
   IcpSettings fine = s.icp;
   fine.source_voxel_m = 0.0;  // each scan is downsampled once below
   const double stride_angle_rad = s.stride_angle_deg * kDeg;
+  // The accepted steps the axis check compares with: (base axis, lidar axis).
+  std::vector<std::pair<Vec3, Vec3>> axes;
   std::size_t i = 1;
   while (i < scans.size()) {
     const std::size_t m = out.T_0_i.size();  // registered scans so far
@@ -94,10 +96,25 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
     const std::size_t n_src = std::max<std::size_t>(1, static_cast<std::size_t>(source.cols()));
     const bool check_angle = i < s.expected_step_angle_rad.size();
     const SE3& T_prev = out.T_0_i[m - 1];
+    const bool check_axis = check_angle && i < expected_step_axis.size() && prev + 1 == i &&
+                            expected_step_axis[i].squaredNorm() > 0.5 &&
+                            s.expected_step_angle_rad[i] >= kAxisCheckMinStepDeg * kDeg;
+    // Whether the axis of T's step makes the base's angle with every earlier step's.
+    auto axisOk = [&](const SE3& T) {
+      if (!check_axis) return true;
+      const Vec3 b = Eigen::AngleAxisd((T_prev.inverse() * T).linear()).axis();
+      for (const auto& [base_axis, lidar_axis] : axes) {
+        const double base = std::acos(std::clamp(expected_step_axis[i].dot(base_axis), -1.0, 1.0));
+        const double lidar = std::acos(std::clamp(b.dot(lidar_axis), -1.0, 1.0));
+        if (std::abs(base - lidar) > kAxisToleranceDeg * kDeg) return false;
+      }
+      return true;
+    };
+    // T's step turns by the base's angle (and, where checked, about a consistent axis).
     auto angleOk = [&](const SE3& T) {
       if (!check_angle) return true;
       const double a = Eigen::AngleAxisd((T_prev.inverse() * T).linear()).angle();
-      return std::abs(a - s.expected_step_angle_rad[i]) <= s.step_angle_tolerance_deg * kDeg;
+      return std::abs(a - s.expected_step_angle_rad[i]) <= s.step_angle_tolerance_deg * kDeg && axisOk(T);
     };
     std::vector<SE3> guesses;
     if (!have_step) {
@@ -186,7 +203,11 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
       out.slipped = true;
       out.message = label + ": scan " + std::to_string(i) + " slipped (the best registration turns by " +
                     std::to_string(angle / kDeg).substr(0, kAngleChars) + " deg, the base by " +
-                    std::to_string(s.expected_step_angle_rad[i] / kDeg).substr(0, kAngleChars) + " deg)";
+                    std::to_string(s.expected_step_angle_rad[i] / kDeg).substr(0, kAngleChars) + " deg";
+      if (!axisOk(best.T_target_source))
+        out.message += ", about an axis inconsistent with an earlier step's: the axis angle differs from the base's by more than " +
+                       std::to_string(kAxisToleranceDeg).substr(0, kAngleChars - 1) + " deg";
+      out.message += ")";
       return out;
     }
     if (best_share < 0.0 || best_share < s.min_inlier_share) {
@@ -197,6 +218,8 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
                     ")";
       return out;
     }
+    if (check_axis)
+      axes.emplace_back(expected_step_axis[i], Eigen::AngleAxisd((T_prev.inverse() * best.T_target_source).linear()).axis());
     out.T_0_i.push_back(best.T_target_source);
     out.scan_index.push_back(i);
     out.rmse_m.push_back(best.rmse_m);

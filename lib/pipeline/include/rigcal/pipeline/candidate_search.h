@@ -15,6 +15,7 @@
 #include "rigcal/core/settings/initial_guess_settings.h"
 #include "rigcal/pipeline/capture.h"
 #include "rigcal/pipeline/overlap_fit.h"
+#include "rigcal/pipeline/thread_budget.h"
 
 namespace rigcal {
 
@@ -34,8 +35,8 @@ struct SearchResult {
 /// within kRefinedScoreDistanceM; with `always`, within kCandidateShareTie of it the lower
 /// candidate index wins (the caller's preferred candidate first). Only the coarse-refined
 /// candidates within fine_share_margin of the best coarse-refined share (and `always`) get the
-/// fine fit (infinity: all of them). The fits of each step run on num_threads threads; the
-/// result does not depend on the count.
+/// fine fit (infinity: all of them). The fits of each step run on the budget's threads; the
+/// result does not depend on their count.
 inline constexpr double kCandidateMinGateM = 0.2;
 inline constexpr double kCandidateHuberM = 0.1;
 inline constexpr int kRefineIterations = 30;
@@ -48,7 +49,7 @@ SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedSc
                               const InitialGuessSettings& settings, std::optional<std::size_t> always,
                               double coarse_gate_m = kDefaultCandidateGateM,
                               double fine_share_margin = std::numeric_limits<double>::infinity(),
-                              int num_threads = 1);
+                              ThreadBudget threads = 1);
 
 /// Rotation candidates for X when the motions cannot give one (the lidar's own odometry slipped):
 /// surface normals do not depend on the translation, so every rotation R of a cubic grid over all
@@ -62,7 +63,7 @@ inline constexpr double kNormalSearchVoxelM = 0.2;
 inline constexpr int kNormalSearchNeighbors = 12;
 inline constexpr Eigen::Index kNormalSearchNormalsPerScan = 300;
 std::vector<Mat3> normalRotationCandidates(const KeyframedCapture& capture, int k, const BaseMap& map,
-                                           const InitialGuessSettings& settings, int num_threads = 1);
+                                           const InitialGuessSettings& settings, ThreadBudget threads = 1);
 
 /// Static captures: rotations Exp(v) R0 for v on a cubic grid of static_search_step_deg inside
 /// the ball of `radius_rad`, each scored by the mean base-map normal density (DirectionDensity:
@@ -71,11 +72,11 @@ std::vector<Mat3> normalRotationCandidates(const KeyframedCapture& capture, int 
 /// (about kStaticSearchNormals per keyframe, normal_search_keyframes keyframes). Normals do not
 /// depend on the translation, so this needs no lever arm. The best static_search_candidates at
 /// least normal_search_separation_deg apart are returned, best first. Both grids are scored on
-/// num_threads threads; the candidates do not depend on the count.
+/// the budget's threads; the candidates do not depend on their count.
 inline constexpr Eigen::Index kStaticSearchNormals = 500;
 std::vector<Mat3> staticNormalRotationCandidates(const KeyframedCapture& capture, int k, const BaseMap& map,
                                                  const Mat3& R0, double radius_rad, const InitialGuessSettings& settings,
-                                                 int num_threads = 1);
+                                                 ThreadBudget threads = 1);
 
 /// The dominant axis of a sequence of rotations: the largest eigenvector of sum w w^T over their
 /// rotation vectors w = Log(R), signed along their sum; nullopt when they barely rotate (the trace

@@ -22,7 +22,8 @@ struct OdometryResult {
   std::vector<double> inlier_share;    ///< inliers / downsampled points per step (1 for scan 0) [-]
   int failed_scan = -1;                ///< first scan whose ICP failed or slipped (ok == false)
   /// The run ended at a step that no guess registered at its expected angle
-  /// (OdometrySettings::expected_step_angle_rad); T_0_i holds the scans before it.
+  /// (OdometrySettings::expected_step_angle_rad) and, where given, about an axis consistent with
+  /// the earlier steps' (expected_step_axis); T_0_i holds the scans before it.
   bool slipped = false;
   std::string message;
 };
@@ -32,7 +33,19 @@ struct OdometryResult {
 /// (keyframe-only). Each registered scan is downsampled once (icp.source_voxel_m); a scan with
 /// per-point times is first motion-compensated to its stamp by the last registered step (constant
 /// velocity). Never throws; a failed or slipped step ends the run with ok = false.
+///
+/// expected_step_axis[i] (optional, like settings.expected_step_angle_rad) is the unit axis of the
+/// base's step i-1 -> i in the base frame. The lidar's steps are the base's conjugated by the
+/// extrinsic (B = X^-1 A X), so the angle between two steps' axes is the same for the lidar as for
+/// the base: a step between consecutive scans that turns by at least kAxisCheckMinStepDeg about
+/// an axis whose angle to an earlier such step's differs from the base's by more than
+/// kAxisToleranceDeg is not consistent, and is treated as one at the wrong angle. That catches the
+/// slip the angle alone cannot see (a step at the right angle about a wrong axis) at the next step,
+/// before the rest of the run registers to a map that carries it.
+inline constexpr double kAxisCheckMinStepDeg = 5.0;
+inline constexpr double kAxisToleranceDeg = 10.0;
 OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometrySettings& settings = {},
-                                 const LogFn& log = {}, const std::string& label = "odometry");
+                                 const LogFn& log = {}, const std::string& label = "odometry",
+                                 const std::vector<Vec3>& expected_step_axis = {});
 
 }  // namespace rigcal
