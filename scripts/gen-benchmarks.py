@@ -322,6 +322,31 @@ build/bin/bench_association --benchmark_filter='Fresh/threads:1/round:1|KdTree'
 Association is **12x** faster than one k-d-tree pass over the same points (CPU time; the machine
 was at load average ~11 from parallel builds, so wall times, 1.9 s and 24 s, are not meaningful).
 
+### Nearest neighbours (Google benchmark)
+
+`NearestNeighbors` against PCL's `KdTreeFLANN::nearestKSearch` (the same FLANN index, queried
+through FLANN's batch wrapper), in one process, on real data: the OpenCalib scene 0001 top lidar
+(Pandar64, points beyond 2 m) as the tree and its left lidar, placed by the scene's shipped guess
+(about 45 deg off), as the 8.6 k queries, as the static search's overlap fit asks them. Command
+(2-core machine, idle; median of 3 repetitions):
+
+```
+build/bin/bench_nearest_neighbors --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+```
+
+| query | rigcal CPU | PCL KdTreeFLANN CPU | ratio |
+|---|---|---|---|
+| k = 1 | 63.0 ms | 63.1 ms | 1.00 |
+| k = 12 | 79.6 ms | 79.7 ms | 1.00 |
+| nearest within 0.2 m (own tree, bounded search) | 2.27 ms | 63.1 ms (k = 1, gate checked after) | **0.036** |
+| nearest within 1 m (own tree, bounded search) | 8.38 ms | 63.1 ms (k = 1, gate checked after) | **0.13** |
+
+knn is FLANN's search either way, so it costs the same. `nearest` has its own tree (median
+splits, 8 points per leaf, distances compared inline instead of through FLANN's virtual result
+set), and a bounded search: a query far from the tree (most of a wrong candidate's points, and
+the outliers of a right one) stops at the gate instead of searching for a neighbour the gate then
+rejects. The overlap fit and the ICP correspondences ask for exactly that.
+
 ### Registration (Google benchmark)
 
 FS3R against Umeyama/SVD (Eigen `JacobiSVD` of the 3x3) and Horn's 4x4 symmetric eigen-solver

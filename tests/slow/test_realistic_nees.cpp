@@ -34,6 +34,7 @@ void monteCarlo(const std::string& rig) {
   const char* env = std::getenv("RIGCAL_MC_RUNS");
   const int runs = env ? std::max(1, std::atoi(env)) : 50;
   const fs::path work = fs::temp_directory_path() / ("rigcal_mc_" + rig + "_" + std::to_string(::getpid()));
+  fs::create_directories(work);  // the runs' logs are written next to their folders
   std::map<std::string, Tally> reported, point_noise;
   for (int r = 0; r < runs; ++r) {
     const fs::path dir = work / std::to_string(r);

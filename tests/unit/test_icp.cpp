@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
 
 namespace rigcal {
@@ -71,6 +73,56 @@ TEST(IcpNearestNeighbors, MatchesBruteForce) {
   const NearestNeighbors empty{Eigen::Matrix3Xf(3, 0)};
   EXPECT_TRUE(empty.knn(Eigen::Vector3d::Zero(), 3).empty());
   EXPECT_EQ(empty.nearest(Eigen::Vector3d::Zero()).index, -1);
+}
+
+// nearest() has a tree of its own (knn and radius keep FLANN's): on many queries near and far
+// from a cloud with duplicated and non-finite points, it gives a point at the brute-force smallest
+// distance (the brute-force one when no other point lies at that distance), the same float
+// distance as knn, and none beyond the gate.
+TEST(IcpNearestNeighbors, NearestIsTheClosestPointOnManyQueries) {
+  std::mt19937 rng(7);
+  Eigen::Matrix3Xf pts = boxAndSphere(rng, 5000);
+  for (int i = 0; i < 200; ++i) pts.col(4000 + i) = pts.col(i);  // exact duplicates: ties
+  pts.col(17) = Eigen::Vector3f(std::nanf(""), 0.0f, 0.0f);
+  const NearestNeighbors tree(pts);
+  std::uniform_real_distribution<double> u(-4.0, 4.0);
+  std::normal_distribution<double> near(0.0, 0.02);
+  for (int q = 0; q < 3000; ++q) {
+    const int around = (q * 7919) % 4000 == 17 ? 0 : (q * 7919) % 4000;  // a finite point
+    const Eigen::Vector3d x = q % 2 == 0 ? Eigen::Vector3d(u(rng), u(rng), u(rng))
+                                         : Eigen::Vector3d(pts.col(around).cast<double>() +
+                                                           Eigen::Vector3d(near(rng), near(rng), near(rng)));
+    const Eigen::Vector3f xf = x.cast<float>();
+    float best = std::numeric_limits<float>::max();
+    int best_index = -1, at_best = 0;
+    for (int i = 0; i < pts.cols(); ++i) {
+      if (!pts.col(i).allFinite()) continue;
+      const Eigen::Vector3f d = pts.col(i) - xf;
+      const float d2 = d.x() * d.x() + d.y() * d.y() + d.z() * d.z();
+      if (d2 < best) {
+        best = d2;
+        best_index = i;
+        at_best = 1;
+      } else if (d2 == best) {
+        ++at_best;
+      }
+    }
+    const Neighbor n = tree.nearest(x);
+    ASSERT_GE(n.index, 0);
+    EXPECT_EQ(static_cast<float>(n.squared_distance), best) << q;
+    if (at_best == 1) {
+      EXPECT_EQ(n.index, best_index) << q;
+    }
+    EXPECT_EQ(n.squared_distance, tree.knn(x, 1).front().squared_distance) << q;
+    for (const double gate : {0.01, 0.1, 0.5}) {
+      const Neighbor g = tree.nearest(x, gate);
+      if (n.squared_distance <= gate * gate) {
+        EXPECT_EQ(g.squared_distance, n.squared_distance);
+      } else {
+        EXPECT_EQ(g.index, -1);
+      }
+    }
+  }
 }
 
 struct IcpCase {

@@ -1,9 +1,11 @@
 #include "rigcal/search/nearest_neighbors.h"
 
-// FLANN's single k-d tree, searched one query at a time through findNeighbors: the same tree
-// (15 points per leaf), result sets and float distances as PCL's KdTreeFLANN, so knn and radius
-// answer exactly as it did, without its copy of the cloud and FLANN's batch wrappers. nearest()
-// with a gate is a bounded search that prunes every branch beyond the gate
+// knn and radius: FLANN's single k-d tree, searched one query at a time through findNeighbors:
+// the same tree (15 points per leaf), result sets and float distances as PCL's KdTreeFLANN, so
+// they answer exactly as it did, without its copy of the cloud and FLANN's batch wrappers.
+// nearest() (the inner loop of every ICP and overlap fit) has a tree of its own, built on its
+// first query: FLANN calls a virtual result set per point it looks at, this one compares inline.
+// Both are exact with float distances; a bounded search prunes every branch beyond the gate
 // (tests/benchmarks/bench_nearest_neighbors.cpp).
 #include <flann/algorithms/dist.h>
 #include <flann/algorithms/kdtree_single_index.h>
@@ -12,6 +14,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
+#include <numeric>
+#include <vector>
 
 namespace rigcal {
 namespace {
@@ -23,28 +28,90 @@ constexpr int kPointsPerLeaf = 15;
 // (KNN_HEAP_THRESHOLD); kept so large k answers exactly as the batch search would.
 constexpr int kHeapThreshold = 250;
 
-// The closest point strictly below a bound, without allocating (nearest() runs in the inner loop
-// of every ICP and overlap fit). It keeps what FLANN's capacity-1 result sets keep: a point
-// replaces the held one only when strictly closer, and the bound then shrinks to its distance
-// (KNNRadiusResultSet with a bound, KNNSimpleResultSet without: the bound is the float maximum).
-class OneNearest : public flann::ResultSet<float> {
+// A k-d tree for the one closest point strictly below a squared-distance bound: median splits on
+// the widest side, at most kNearestLeaf points per leaf stored contiguously; the far side of a
+// split is searched only when the split plane is closer than the bound (for the gated queries
+// this cheap test beats the incremental cell distance FLANN keeps). As FLANN's capacity-1 result
+// sets do, a point replaces the held one only when strictly closer, and the bound then shrinks to
+// its distance.
+class NearestTree {
  public:
-  explicit OneNearest(float bound) : worst_(bound) {}
-  bool full() const override { return true; }
-  void addPoint(float dist, std::size_t index) override {
-    if (dist >= worst_) return;
-    worst_ = dist;
-    index_ = index;
-    found_ = true;
+  explicit NearestTree(const std::vector<float>& xyz) {
+    const int n = static_cast<int>(xyz.size() / 3);
+    std::vector<int> order(static_cast<std::size_t>(n));
+    std::iota(order.begin(), order.end(), 0);
+    if (n > 0) split(xyz, order, 0, n);
+    points_.resize(xyz.size());
+    point_.resize(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      std::copy_n(xyz.begin() + 3 * order[i], 3, points_.begin() + 3 * static_cast<std::ptrdiff_t>(i));
+      point_[i] = order[i];
+    }
   }
-  float worstDist() const override { return worst_; }
-  bool found() const { return found_; }
-  std::size_t index() const { return index_; }
+
+  /// The closest point (its row in xyz) with squared distance below `bound2`, which becomes its
+  /// distance; -1 when there is none.
+  int nearest(const float q[3], float& bound2) const {
+    if (nodes_.empty()) return -1;
+    int best = -1;
+    search(0, q, bound2, best);
+    return best < 0 ? -1 : point_[static_cast<std::size_t>(best)];
+  }
 
  private:
-  float worst_;
-  std::size_t index_ = 0;
-  bool found_ = false;
+  static constexpr int kNearestLeaf = 8;
+  struct Node {
+    float split = 0.0f;
+    int dim = -1;     ///< -1: a leaf
+    int a = 0, b = 0; ///< leaf: points [a, b); inner: the children below and above the split
+  };
+
+  int split(const std::vector<float>& xyz, std::vector<int>& order, int lo, int hi) {
+    const int id = static_cast<int>(nodes_.size());
+    nodes_.push_back({0.0f, -1, lo, hi});
+    if (hi - lo <= kNearestLeaf) return id;
+    float lo_xyz[3], hi_xyz[3];
+    for (int r = 0; r < 3; ++r) lo_xyz[r] = hi_xyz[r] = xyz[3 * order[lo] + r];
+    for (int i = lo + 1; i < hi; ++i)
+      for (int r = 0; r < 3; ++r) {
+        lo_xyz[r] = std::min(lo_xyz[r], xyz[3 * order[i] + r]);
+        hi_xyz[r] = std::max(hi_xyz[r], xyz[3 * order[i] + r]);
+      }
+    int d = 0;
+    for (int r = 1; r < 3; ++r)
+      if (hi_xyz[r] - lo_xyz[r] > hi_xyz[d] - lo_xyz[d]) d = r;
+    const int mid = lo + (hi - lo) / 2;
+    std::nth_element(order.begin() + lo, order.begin() + mid, order.begin() + hi,
+                     [&](int x, int y) { return xyz[3 * x + d] < xyz[3 * y + d]; });
+    const float at = xyz[3 * order[mid] + d];
+    const int below = split(xyz, order, lo, mid);
+    const int above = split(xyz, order, mid, hi);
+    nodes_[static_cast<std::size_t>(id)] = {at, d, below, above};
+    return id;
+  }
+
+  void search(int id, const float q[3], float& bound2, int& best) const {
+    const Node& node = nodes_[static_cast<std::size_t>(id)];
+    if (node.dim < 0) {
+      for (int i = node.a; i < node.b; ++i) {
+        const float* p = &points_[3 * static_cast<std::size_t>(i)];
+        const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+        const float d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 < bound2) {
+          bound2 = d2;
+          best = i;
+        }
+      }
+      return;
+    }
+    const float diff = q[node.dim] - node.split;
+    search(diff < 0.0f ? node.a : node.b, q, bound2, best);
+    if (diff * diff < bound2) search(diff < 0.0f ? node.b : node.a, q, bound2, best);
+  }
+
+  std::vector<Node> nodes_;
+  std::vector<float> points_;  ///< leaf order, n x 3
+  std::vector<int> point_;     ///< leaf order -> row of xyz
 };
 
 }  // namespace
@@ -54,6 +121,8 @@ struct NearestNeighbors::Impl {
   std::vector<int> original_index;  ///< tree point -> column of the input
   std::unique_ptr<Index> tree;
   flann::SearchParams exact{-1, 0.0f, true};  ///< unlimited checks, no approximation, sorted
+  mutable std::once_flag nearest_built;
+  mutable std::unique_ptr<NearestTree> nearest_tree;
 
   template <typename Matrix>
   void build(const Matrix& points) {
@@ -71,11 +140,11 @@ struct NearestNeighbors::Impl {
   }
 
   Neighbor nearest(const Eigen::Vector3d& q, float bound) const {
+    std::call_once(nearest_built, [this] { nearest_tree = std::make_unique<NearestTree>(xyz); });
     const float query[3] = {static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())};
-    OneNearest result(bound);
-    tree->findNeighbors(result, query, exact);
-    if (!result.found()) return {};
-    return {original_index[result.index()], static_cast<double>(result.worstDist())};
+    const int row = nearest_tree->nearest(query, bound);
+    if (row < 0) return {};
+    return {original_index[static_cast<std::size_t>(row)], static_cast<double>(bound)};
   }
 
   template <typename ResultSet>
