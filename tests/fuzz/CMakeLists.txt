@@ -32,13 +32,8 @@ target_compile_definitions(rigcal_fuzz_parsers PRIVATE ${PCL_DEFINITIONS})
 target_compile_options(rigcal_fuzz_parsers PRIVATE -fsanitize=fuzzer-no-link ${RIGCAL_FUZZ_SANITIZERS})
 target_compile_features(rigcal_fuzz_parsers PUBLIC cxx_std_17)
 set_target_properties(rigcal_fuzz_parsers PROPERTIES CXX_EXTENSIONS OFF)
-# lib/io found these in its own directory scope, where their imported targets stay.
-pkg_check_modules(RIGCAL_FUZZ_ZSTD REQUIRED IMPORTED_TARGET libzstd)
-pkg_check_modules(RIGCAL_FUZZ_LZ4 REQUIRED IMPORTED_TARGET liblz4)
-find_package(BZip2 REQUIRED)
-find_package(SQLite3 REQUIRED)
 target_link_libraries(rigcal_fuzz_parsers PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE ${PCL_LIBRARIES} yaml-cpp PkgConfig::RIGCAL_FUZZ_ZSTD PkgConfig::RIGCAL_FUZZ_LZ4 BZip2::BZip2 SQLite::SQLite3)
+  PRIVATE ${PCL_LIBRARIES} yaml-cpp PkgConfig::RIGCAL_ZSTD PkgConfig::RIGCAL_LZ4 BZip2::BZip2 SQLite::SQLite3)
 
 file(GLOB _fuzzers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 set(RIGCAL_FUZZ_TARGETS "")

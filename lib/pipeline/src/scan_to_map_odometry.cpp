@@ -99,10 +99,11 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
     const bool check_axis = check_angle && i < expected_step_axis.size() && prev + 1 == i &&
                             expected_step_axis[i].squaredNorm() > 0.5 &&
                             s.expected_step_angle_rad[i] >= kAxisCheckMinStepDeg * kDeg;
-    // Whether the axis of T's step makes the base's angle with every earlier step's.
-    auto axisOk = [&](const SE3& T) {
+    // The rotation of the step from the previous pose to T.
+    auto stepOf = [&](const SE3& T) { return Eigen::AngleAxisd((T_prev.inverse() * T).linear()); };
+    // Whether a step about axis b makes the base's axis angle with every earlier step's.
+    auto axisOk = [&](const Vec3& b) {
       if (!check_axis) return true;
-      const Vec3 b = Eigen::AngleAxisd((T_prev.inverse() * T).linear()).axis();
       for (const auto& [base_axis, lidar_axis] : axes) {
         const double base = std::acos(std::clamp(expected_step_axis[i].dot(base_axis), -1.0, 1.0));
         const double lidar = std::acos(std::clamp(b.dot(lidar_axis), -1.0, 1.0));
@@ -113,8 +114,9 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
     // T's step turns by the base's angle (and, where checked, about a consistent axis).
     auto angleOk = [&](const SE3& T) {
       if (!check_angle) return true;
-      const double a = Eigen::AngleAxisd((T_prev.inverse() * T).linear()).angle();
-      return std::abs(a - s.expected_step_angle_rad[i]) <= s.step_angle_tolerance_deg * kDeg && axisOk(T);
+      const Eigen::AngleAxisd step = stepOf(T);
+      return std::abs(step.angle() - s.expected_step_angle_rad[i]) <= s.step_angle_tolerance_deg * kDeg &&
+             axisOk(step.axis());
     };
     std::vector<SE3> guesses;
     if (!have_step) {
@@ -198,13 +200,13 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
       // A X = X B: the lidar turns by the base's angle at every step. No guess does here, so the
       // odometry slipped (a wrong ICP minimum, or too little overlap); every later step would be
       // registered to a map that carries the slip, so the run ends here.
-      const double angle = Eigen::AngleAxisd((T_prev.inverse() * best.T_target_source).linear()).angle();
+      const Eigen::AngleAxisd step = stepOf(best.T_target_source);
       out.failed_scan = static_cast<int>(i);
       out.slipped = true;
       out.message = label + ": scan " + std::to_string(i) + " slipped (the best registration turns by " +
-                    std::to_string(angle / kDeg).substr(0, kAngleChars) + " deg, the base by " +
+                    std::to_string(step.angle() / kDeg).substr(0, kAngleChars) + " deg, the base by " +
                     std::to_string(s.expected_step_angle_rad[i] / kDeg).substr(0, kAngleChars) + " deg";
-      if (!axisOk(best.T_target_source))
+      if (!axisOk(step.axis()))
         out.message += ", about an axis inconsistent with an earlier step's: the axis angle differs from the base's by more than " +
                        std::to_string(kAxisToleranceDeg).substr(0, kAngleChars - 1) + " deg";
       out.message += ")";
@@ -219,7 +221,7 @@ OdometryResult scanToMapOdometry(const std::vector<Scan>& scans, const OdometryS
       return out;
     }
     if (check_axis)
-      axes.emplace_back(expected_step_axis[i], Eigen::AngleAxisd((T_prev.inverse() * best.T_target_source).linear()).axis());
+      axes.emplace_back(expected_step_axis[i], stepOf(best.T_target_source).axis());
     out.T_0_i.push_back(best.T_target_source);
     out.scan_index.push_back(i);
     out.rmse_m.push_back(best.rmse_m);
