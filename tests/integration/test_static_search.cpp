@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <iostream>
 
 #include "rigcal/pipeline/calibrate.h"
 #include "rigcal/pipeline/candidate_search.h"
+#include "rigcal/pipeline/icp.h"
 #include "rigcal/pipeline/initial_guess.h"
 #include "rigcal/pipeline/overlap_fit.h"
 
@@ -113,6 +115,50 @@ TEST(StaticSearch, RecoversTheExtrinsicFromAGuessThirtyFiveDegreesOff) {
   std::cout << g.method << ": " << g.message << "; " << angle << " deg / " << d.translation().norm() * 1000 << " mm\n";
   EXPECT_LT(angle, 0.5);
   EXPECT_LT(d.translation().norm(), 0.05);
+}
+
+// The candidate scoring's successive halving runs each fit in instalments: 1 + 1 + 2 + 4 steps
+// end exactly where one run of 8 does (same X to the bit, same share, rmse and inliers), from a
+// start far enough off that every step moves X.
+TEST(StaticSearch, AnOverlapFitInInstalmentsEndsWhereOneRunEnds) {
+  const KeyframedCapture cap = staticCapture(kTruth, std::nullopt);
+  const InitialGuessSettings s;
+  const BaseMap map = buildBaseMap(cap, s.base_map_voxel_m, s.overlap_icp.normal_neighbors);
+  const PlacedScans scans = placedScans(cap, 1, 1, 0.1, 20000);
+  const SE3 start = makeSE3(expSO3(Vec3(0, 0, 1) * (3.0 * kDeg)) * kTruth.linear(), kTruth.translation() + Vec3(0.2, 0, 0));
+  const OverlapResult once = overlapFit(scans.coarse, scans.poses, *map.coarse, start, 8, 1.0, 0.2, 0.1, 0.3);
+  OverlapFit fit(scans.coarse, scans.poses, *map.coarse, start, 1.0, 0.2, 0.1, 0.3);
+  for (const int steps : {1, 1, 2, 4}) fit.run(steps);
+  const OverlapResult parts = fit.result();
+  ASSERT_TRUE(once.ok);
+  EXPECT_GT(rotationDistance(once.X, start), 1.0 * kDeg);
+  EXPECT_TRUE(parts.X.matrix() == once.X.matrix());
+  EXPECT_EQ(parts.share, once.share);
+  EXPECT_EQ(parts.rmse_m, once.rmse_m);
+  EXPECT_EQ(parts.inliers, once.inliers);
+  EXPECT_EQ(parts.ok, once.ok);
+  // Fewer steps end elsewhere: the instalments did take all 8.
+  OverlapFit short_fit(scans.coarse, scans.poses, *map.coarse, start, 1.0, 0.2, 0.1, 0.3);
+  short_fit.run(4);
+  EXPECT_FALSE(short_fit.result().X.matrix() == once.X.matrix());
+}
+
+// The base map's coarse copy for the candidate scoring: the same surfaces at kCoarseScanVoxelM, no
+// two points in one coarse voxel, a normal slot per point, and no coarser copy of its own.
+TEST(StaticSearch, TheBaseMapsCoarseCopyIsTheMapAtTheCoarseVoxel) {
+  const KeyframedCapture cap = staticCapture(kTruth, std::nullopt);
+  const InitialGuessSettings s;
+  const BaseMap map = buildBaseMap(cap, s.base_map_voxel_m, s.overlap_icp.normal_neighbors);
+  ASSERT_TRUE(map.coarse);
+  const BaseMap& c = *map.coarse;
+  EXPECT_FALSE(c.coarse);
+  ASSERT_TRUE(c.tree);
+  EXPECT_EQ(c.normals.cols(), c.points.cols());
+  EXPECT_LT(c.points.cols(), map.points.cols());
+  EXPECT_EQ(voxelDownsample(c.points, kCoarseScanVoxelM).cols(), c.points.cols());
+  // Every coarse point lies on the fine map's surfaces (within a coarse voxel's half diagonal).
+  for (Eigen::Index i = 0; i < c.points.cols(); i += 7)
+    EXPECT_GE(map.tree->nearest(c.points.col(i).cast<double>(), 0.5 * std::sqrt(3.0) * kCoarseScanVoxelM).index, 0);
 }
 
 // The candidate searches run on the configured threads and pick in candidate order: the result

@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <map>
 #include <random>
+#include <tuple>
 
 namespace rigcal {
 namespace {
@@ -222,6 +225,40 @@ TEST(Icp, VoxelDownsampleKeepsOnePointPerVoxel) {
   ASSERT_EQ(d.cols(), 2);
   EXPECT_NEAR(d(0, 0), 0.015f, 1e-6f);
   EXPECT_NEAR(d(0, 1), 0.505f, 1e-6f);
+}
+
+// voxelDownsample against a reference written here: a std::map from cell to the running sum in
+// input order, cells in key order. The same points (bit for bit) in the same order, with points
+// on both sides of zero (floor, not truncation), duplicates and a non-finite point.
+TEST(Icp, VoxelDownsampleIsEachCellsCentroidInCellOrder) {
+  Eigen::Matrix3Xf p(3, 4000);
+  std::uint64_t state = 7;
+  for (Eigen::Index i = 0; i < p.cols(); ++i)
+    for (int r = 0; r < 3; ++r) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      p(r, i) = static_cast<float>(static_cast<double>(state >> 40) / 16777216.0 * 2.0 - 1.0);
+    }
+  p.col(10) = p.col(11);
+  p(1, 20) = std::numeric_limits<float>::quiet_NaN();
+  const double voxel = 0.25;
+  std::map<std::tuple<long, long, long>, std::pair<Eigen::Vector3d, int>> cells;
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    if (!p.col(i).allFinite()) continue;
+    const Eigen::Vector3d q = p.col(i).cast<double>();
+    auto& c = cells[{static_cast<long>(std::floor(q.x() / voxel)), static_cast<long>(std::floor(q.y() / voxel)),
+                     static_cast<long>(std::floor(q.z() / voxel))}];
+    if (c.second == 0) c.first.setZero();
+    c.first += q;
+    ++c.second;
+  }
+  const Eigen::Matrix3Xf d = voxelDownsample(p, voxel);
+  ASSERT_EQ(d.cols(), static_cast<Eigen::Index>(cells.size()));
+  Eigen::Index k = 0;
+  for (const auto& [key, c] : cells) {
+    const Eigen::Vector3f want = (c.first / c.second).cast<float>();
+    EXPECT_TRUE(d.col(k) == want) << "cell " << k;
+    ++k;
+  }
 }
 
 }  // namespace

@@ -201,6 +201,51 @@ std::vector<Mat3> separatedBest(const std::vector<std::pair<double, Mat3>>& scor
   return out;
 }
 
+// A lidar's normals from several keyframes, in blocks by keyframe with its R_W_B(j): a rotation
+// R turns block j into the world by one product R_W_B(j) R, not one per normal.
+struct KeyframeNormals {
+  std::vector<Mat3> to_world;
+  std::vector<std::vector<Vec3>> blocks;
+  std::size_t size() const {
+    std::size_t n = 0;
+    for (const auto& b : blocks) n += b.size();
+    return n;
+  }
+  // The mean of score(R_W_B(j) R n) over every normal n; 0 without normals.
+  template <class Score>
+  double mean(const Mat3& R, Score&& score) const {
+    double sum = 0.0;
+    for (std::size_t j = 0; j < blocks.size(); ++j) {
+      const Mat3 M = to_world[j] * R;
+      for (const Vec3& n : blocks[j]) sum += score(Vec3(M * n));
+    }
+    const std::size_t n = size();
+    return n == 0 ? 0.0 : sum / static_cast<double>(n);
+  }
+};
+
+// Lidar k's planar normals (kNormalSearchVoxelM voxels, kNormalSearchNeighbors neighbours) from
+// `keyframes` keyframes spread over the capture, each keyframe's valid normals thinned by
+// keep(c, valid, count, cols): keep column c of cols (the valid-th valid one, of count).
+template <class Keep>
+KeyframeNormals keyframeNormals(const KeyframedCapture& cap, int k, int keyframes, Keep&& keep) {
+  const KeyframedLidar& l = cap.lidars[k];
+  KeyframeNormals out;
+  for (const std::size_t i : spreadIndices(l.scans.size(), keyframes)) {
+    const Eigen::Matrix3Xf pts = voxelDownsample(l.scans[i].points, kNormalSearchVoxelM);
+    const NearestNeighbors tree(pts);
+    const Eigen::Matrix3Xd n = planarNormals(pts, tree, kNormalSearchNeighbors);
+    Eigen::Index count = 0;
+    for (Eigen::Index c = 0; c < n.cols(); ++c) count += n.col(c).squaredNorm() >= kMinNormalSquaredNorm;
+    out.to_world.push_back(cap.T_W_B[l.keyframe[i]].linear());
+    out.blocks.emplace_back();
+    for (Eigen::Index c = 0, valid = 0; c < n.cols(); ++c)
+      if (n.col(c).squaredNorm() >= kMinNormalSquaredNorm && keep(c, valid++, count, n.cols()))
+        out.blocks.back().push_back(n.col(c));
+  }
+  return out;
+}
+
 }  // namespace
 
 SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedScans& scans, const BaseMap& map,
@@ -211,13 +256,41 @@ SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedSc
     OverlapResult fit;
     std::size_t index;
   };
-  std::vector<Fit> scored(candidates.size());
+  const auto better_share = [](const Fit& x, const Fit& y) {
+    return x.fit.share > y.fit.share || (x.fit.share == y.fit.share && x.index < y.index);
+  };
+  // Successive halving (Jamieson and Talwalkar 2016): every candidate takes one step, then the
+  // better half by share goes on while the steps double, up to static_candidate_iterations; never
+  // fewer than kHalvingFloorPerRefined x static_refine_candidates go on, and `always` always does.
+  // A fit run in instalments ends where one run at once does, so the halving only decides which
+  // candidates are ranked after the last instalment.
+  // The wide gates of these first fits query the coarse map (the coarse scans' resolution).
+  const BaseMap& coarse_map = map.coarse ? *map.coarse : map;
+  std::vector<std::optional<OverlapFit>> fits(candidates.size());
   forEachIndex(candidates.size(), threads, [&](std::size_t c) {
-    scored[c] = {overlapFit(scans.coarse, scans.poses, map, candidates[c], s.static_candidate_iterations, coarse_gate_m,
-                            kCandidateMinGateM, kCandidateHuberM, s.static_score_distance_m),
-                 c};
+    fits[c].emplace(scans.coarse, scans.poses, coarse_map, candidates[c], coarse_gate_m, kCandidateMinGateM, kCandidateHuberM,
+                    s.static_score_distance_m);
   });
-  std::stable_sort(scored.begin(), scored.end(), [](const Fit& x, const Fit& y) { return x.fit.share > y.fit.share; });
+  const std::size_t min_on =
+      static_cast<std::size_t>(std::max(1, kHalvingFloorPerRefined * s.static_refine_candidates));
+  std::vector<Fit> scored;
+  for (std::size_t c = 0; c < candidates.size(); ++c) scored.push_back({OverlapResult{}, c});
+  const int total = s.static_candidate_iterations;
+  for (int done = 0, until = std::min(1, total);; until = std::min(2 * until, total)) {
+    forEachIndex(scored.size(), threads, [&](std::size_t r) {
+      OverlapFit& f = *fits[scored[r].index];
+      f.run(until - done);
+      scored[r].fit = f.result();
+    });
+    done = until;
+    std::sort(scored.begin(), scored.end(), better_share);
+    if (done >= total) break;
+    const std::size_t keep = std::max(min_on, (scored.size() + 1) / 2);
+    std::vector<Fit> on;
+    for (std::size_t r = 0; r < scored.size(); ++r)
+      if (r < keep || (always && scored[r].index == *always)) on.push_back(scored[r]);
+    scored = std::move(on);
+  }
   SearchResult out;
   out.best.share = -1.0;
   out.best_coarse_share = scored.empty() ? 0.0 : scored[0].fit.share;
@@ -253,25 +326,14 @@ SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedSc
 
 std::vector<Mat3> normalRotationCandidates(const KeyframedCapture& cap, int k, const BaseMap& map,
                                            const InitialGuessSettings& s, ThreadBudget threads) {
-  const KeyframedLidar& l = cap.lidars[k];
   const DirectionSet base(map.normals, s.normal_search_cell_deg);
-  std::vector<Vec3> local;     // lidar normals, lidar frame
-  std::vector<Mat3> to_world;  // R_W_B(j) of the keyframe each came from
-  for (const std::size_t i : spreadIndices(l.scans.size(), s.normal_search_keyframes)) {
-    const Eigen::Matrix3Xf pts = voxelDownsample(l.scans[i].points, kNormalSearchVoxelM);
-    const NearestNeighbors tree(pts);
-    const Eigen::Matrix3Xd n = planarNormals(pts, tree, kNormalSearchNeighbors);
-    const Eigen::Index stride = std::max<Eigen::Index>(1, n.cols() / kNormalSearchNormalsPerScan);
-    for (Eigen::Index c = 0; c < n.cols(); c += stride) {
-      if (n.col(c).squaredNorm() < kMinNormalSquaredNorm) continue;
-      local.push_back(n.col(c));
-      to_world.push_back(cap.T_W_B[l.keyframe[i]].linear());
-    }
-  }
+  // Every stride-th column (about kNormalSearchNormalsPerScan per scan), where valid.
+  const KeyframeNormals local =
+      keyframeNormals(cap, k, s.normal_search_keyframes, [](Eigen::Index c, Eigen::Index, Eigen::Index, Eigen::Index cols) {
+        return c % std::max<Eigen::Index>(1, cols / kNormalSearchNormalsPerScan) == 0;
+      });
   const auto scored = scoredGrid(s.normal_search_step_deg * kDeg, M_PI, std::nullopt, threads, [&](const Mat3& R) {
-    int hits = 0;
-    for (std::size_t q = 0; q < local.size(); ++q) hits += base.contains(to_world[q] * (R * local[q]));
-    return local.empty() ? 0.0 : static_cast<double>(hits) / local.size();
+    return local.mean(R, [&](const Vec3& w) { return base.contains(w) ? 1.0 : 0.0; });
   });
   return separatedBest(scored, s.normal_search_candidates, s.normal_search_separation_deg * kDeg);
 }
@@ -306,29 +368,14 @@ std::vector<SE3> sweepAxisCandidates(const std::vector<MotionPair>& pairs, const
 
 std::vector<Mat3> staticNormalRotationCandidates(const KeyframedCapture& cap, int k, const BaseMap& map, const Mat3& R0,
                                                  double radius, const InitialGuessSettings& s, ThreadBudget threads) {
-  const KeyframedLidar& l = cap.lidars[k];
   const DirectionDensity base(map.normals, s.normal_search_cell_deg);
-  std::vector<Vec3> world;  // lidar normals turned by R_W_B(j) of their keyframe, then R applied inside
-  std::vector<Mat3> to_world;
-  for (const std::size_t i : spreadIndices(l.scans.size(), s.normal_search_keyframes)) {
-    const Eigen::Matrix3Xf pts = voxelDownsample(l.scans[i].points, kNormalSearchVoxelM);
-    const NearestNeighbors tree(pts);
-    const Eigen::Matrix3Xd n = planarNormals(pts, tree, kNormalSearchNeighbors);
-    Eigen::Index valid = 0;
-    for (Eigen::Index c = 0; c < n.cols(); ++c) valid += n.col(c).squaredNorm() >= kMinNormalSquaredNorm;
-    const Eigen::Index stride = std::max<Eigen::Index>(1, valid / kStaticSearchNormals);
-    Eigen::Index seen = 0;
-    for (Eigen::Index c = 0; c < n.cols(); ++c) {
-      if (n.col(c).squaredNorm() < kMinNormalSquaredNorm) continue;
-      if (seen++ % stride != 0) continue;
-      world.push_back(n.col(c));
-      to_world.push_back(cap.T_W_B[l.keyframe[i]].linear());
-    }
-  }
+  // Every stride-th valid normal (about kStaticSearchNormals per scan).
+  const KeyframeNormals local =
+      keyframeNormals(cap, k, s.normal_search_keyframes, [](Eigen::Index, Eigen::Index valid, Eigen::Index count, Eigen::Index) {
+        return valid % std::max<Eigen::Index>(1, count / kStaticSearchNormals) == 0;
+      });
   const auto scored = scoredGrid(s.static_search_step_deg * kDeg, radius, R0, threads, [&](const Mat3& R) {
-    double sum = 0.0;
-    for (std::size_t q = 0; q < world.size(); ++q) sum += base(to_world[q] * (R * world[q]));
-    return world.empty() ? 0.0 : sum / static_cast<double>(world.size());
+    return local.mean(R, [&](const Vec3& w) { return static_cast<double>(base(w)); });
   });
   return separatedBest(scored, s.static_search_candidates, s.normal_search_separation_deg * kDeg);
 }

@@ -8,8 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <tuple>
+#include <vector>
 
 namespace rigcal {
 
@@ -59,21 +59,35 @@ bool IcpTarget::hasNormals() const { return impl_->normals.cols() > 0; }
 
 Eigen::Matrix3Xf voxelDownsample(const Eigen::Matrix3Xf& points, double voxel_m) {
   if (!(voxel_m > 0.0)) return points;
-  std::map<std::tuple<long, long, long>, std::pair<Eigen::Vector3d, int>> cells;
+  // The finite points sorted by (cell, column): each cell's points are summed in input order and
+  // the cells come out in key order, with one sort instead of a tree node per cell.
+  struct Keyed {
+    std::tuple<long, long, long> cell;
+    Eigen::Index column;
+    bool operator<(const Keyed& o) const { return std::tie(cell, column) < std::tie(o.cell, o.column); }
+  };
+  std::vector<Keyed> keyed;
+  keyed.reserve(static_cast<std::size_t>(points.cols()));
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
     if (!points.col(i).allFinite()) continue;
     const Eigen::Vector3d p = points.col(i).cast<double>();
-    const auto key = std::make_tuple(static_cast<long>(std::floor(p.x() / voxel_m)),
+    keyed.push_back({std::make_tuple(static_cast<long>(std::floor(p.x() / voxel_m)),
                                      static_cast<long>(std::floor(p.y() / voxel_m)),
-                                     static_cast<long>(std::floor(p.z() / voxel_m)));
-    auto& cell = cells[key];
-    if (cell.second == 0) cell.first.setZero();
-    cell.first += p;
-    ++cell.second;
+                                     static_cast<long>(std::floor(p.z() / voxel_m))),
+                     i});
   }
-  Eigen::Matrix3Xf out(3, static_cast<Eigen::Index>(cells.size()));
+  std::sort(keyed.begin(), keyed.end());
+  Eigen::Index cells = 0;
+  for (std::size_t i = 0; i < keyed.size(); ++i) cells += i == 0 || keyed[i].cell != keyed[i - 1].cell;
+  Eigen::Matrix3Xf out(3, cells);
   Eigen::Index k = 0;
-  for (const auto& [key, cell] : cells) out.col(k++) = (cell.first / cell.second).cast<float>();
+  for (std::size_t i = 0; i < keyed.size();) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (const auto& cell = keyed[i].cell; i < keyed.size() && keyed[i].cell == cell; ++i, ++n)
+      sum += points.col(keyed[i].column).cast<double>();
+    out.col(k++) = (sum / n).cast<float>();
+  }
   return out;
 }
 

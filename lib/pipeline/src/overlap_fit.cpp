@@ -49,58 +49,90 @@ BaseMap buildBaseMap(const KeyframedCapture& cap, double voxel_m, int normal_nei
   m.points = all;
   m.tree = std::make_unique<NearestNeighbors>(m.points);
   m.normals = planarNormals(m.points, *m.tree, normal_neighbors);
+  m.coarse = std::make_unique<BaseMap>();
+  m.coarse->points = voxelDownsample(m.points, std::max(voxel_m, kCoarseScanVoxelM));
+  m.coarse->tree = std::make_unique<NearestNeighbors>(m.coarse->points);
+  m.coarse->normals = planarNormals(m.coarse->points, *m.coarse->tree, normal_neighbors);
   return m;
+}
+
+OverlapFit::OverlapFit(const std::vector<Eigen::Matrix3Xd>& sources, const std::vector<SE3>& poses,
+                       const BaseMap& map, const SE3& X0, double gate_m, double min_gate_m, double huber_m,
+                       double score_distance_m)
+    : sources_(&sources), poses_(&poses), map_(&map), gate_(gate_m), min_gate_(min_gate_m), huber_(huber_m),
+      score_distance_(score_distance_m) {
+  out_.X = X0;
+  evaluate();
+}
+
+void OverlapFit::evaluate() {
+  H_.setZero();
+  g_.setZero();
+  double sum_sq = 0.0;
+  int n_in = 0, n_close = 0, n_all = 0;
+  for (std::size_t j = 0; j < sources_->size(); ++j) {
+    const Eigen::Matrix3Xd& source = (*sources_)[j];
+    const SE3 G = (*poses_)[j] * out_.X;
+    const Mat3 Rj = (*poses_)[j].linear();
+    for (Eigen::Index c = 0; c < source.cols(); ++c) {
+      ++n_all;
+      const Vec3 y = out_.X * source.col(c).eval();
+      const Vec3 w = G * source.col(c).eval();
+      const Neighbor nb = map_->tree->nearest(w, std::max(gate_, score_distance_));
+      if (nb.index < 0) continue;
+      const double dist = std::sqrt(nb.squared_distance);
+      if (dist < score_distance_) ++n_close;
+      if (dist > gate_) continue;
+      const Vec3 n = map_->normals.col(nb.index);
+      if (n.squaredNorm() < kMinNormalSquaredNorm) continue;
+      const double r = n.dot(w - map_->points.col(nb.index).cast<double>());
+      const double wgt = std::abs(r) <= huber_ ? 1.0 : huber_ / std::abs(r);
+      Eigen::Matrix<double, 1, 6> J;
+      J.head<3>() = -(n.transpose() * Rj * hat(y));
+      J.tail<3>() = n.transpose() * Rj;
+      H_ += wgt * J.transpose() * J;
+      g_ += wgt * J.transpose() * r;
+      sum_sq += r * r;
+      ++n_in;
+    }
+  }
+  out_.inliers = n_in;
+  out_.share = n_all > 0 ? static_cast<double>(n_close) / n_all : 0.0;
+  out_.rmse_m = n_in > 0 ? std::sqrt(sum_sq / n_in) : 0.0;
+  done_ = done_ || n_in < kOverlapMinInliers;
+}
+
+void OverlapFit::run(int steps) {
+  for (int i = 0; i < steps && !done_; ++i) {
+    const Eigen::LDLT<Mat6> ldlt(H_ + kOverlapDamping * Mat6::Identity() * std::max(1.0, H_.trace()));
+    const Vec6 d = -ldlt.solve(g_);
+    if (!d.allFinite()) {
+      done_ = true;
+      break;
+    }
+    out_.X = boxplus(out_.X, d);
+    gate_ = std::max(min_gate_, std::min(gate_, kOverlapGateRmseFactor * out_.rmse_m + min_gate_));
+    // A step this small ends the fit without scoring the new X (it is all but the scored one).
+    if (d.head<3>().norm() < kOverlapMinStep && d.tail<3>().norm() < kOverlapMinStep) {
+      done_ = true;
+      break;
+    }
+    evaluate();
+  }
+}
+
+OverlapResult OverlapFit::result() const {
+  OverlapResult r = out_;
+  r.ok = r.inliers >= kOverlapMinInliers && r.X.matrix().allFinite();
+  return r;
 }
 
 OverlapResult overlapFit(const std::vector<Eigen::Matrix3Xd>& sources, const std::vector<SE3>& poses,
                          const BaseMap& map, const SE3& X0, int iterations, double gate_m, double min_gate_m,
                          double huber_m, double score_distance_m) {
-  OverlapResult out;
-  out.X = X0;
-  double gate = gate_m;
-  for (int it = 0; it <= iterations; ++it) {
-    Mat6 H = Mat6::Zero();
-    Vec6 g = Vec6::Zero();
-    double sum_sq = 0.0;
-    int n_in = 0, n_close = 0, n_all = 0;
-    for (std::size_t j = 0; j < sources.size(); ++j) {
-      const SE3 G = poses[j] * out.X;
-      const Mat3 Rj = poses[j].linear();
-      for (Eigen::Index c = 0; c < sources[j].cols(); ++c) {
-        ++n_all;
-        const Vec3 y = out.X * sources[j].col(c).eval();
-        const Vec3 w = G * sources[j].col(c).eval();
-        const Neighbor nb = map.tree->nearest(w, std::max(gate, score_distance_m));
-        if (nb.index < 0) continue;
-        const double dist = std::sqrt(nb.squared_distance);
-        if (dist < score_distance_m) ++n_close;
-        if (dist > gate) continue;
-        const Vec3 n = map.normals.col(nb.index);
-        if (n.squaredNorm() < kMinNormalSquaredNorm) continue;
-        const double r = n.dot(w - map.points.col(nb.index).cast<double>());
-        const double wgt = std::abs(r) <= huber_m ? 1.0 : huber_m / std::abs(r);
-        Eigen::Matrix<double, 1, 6> J;
-        J.head<3>() = -(n.transpose() * Rj * hat(y));
-        J.tail<3>() = n.transpose() * Rj;
-        H += wgt * J.transpose() * J;
-        g += wgt * J.transpose() * r;
-        sum_sq += r * r;
-        ++n_in;
-      }
-    }
-    out.inliers = n_in;
-    out.share = n_all > 0 ? static_cast<double>(n_close) / n_all : 0.0;
-    out.rmse_m = n_in > 0 ? std::sqrt(sum_sq / n_in) : 0.0;
-    if (it == iterations || n_in < kOverlapMinInliers) break;
-    const Eigen::LDLT<Mat6> ldlt(H + kOverlapDamping * Mat6::Identity() * std::max(1.0, H.trace()));
-    const Vec6 d = -ldlt.solve(g);
-    if (!d.allFinite()) break;
-    out.X = boxplus(out.X, d);
-    gate = std::max(min_gate_m, std::min(gate, kOverlapGateRmseFactor * out.rmse_m + min_gate_m));
-    if (d.head<3>().norm() < kOverlapMinStep && d.tail<3>().norm() < kOverlapMinStep) break;
-  }
-  out.ok = out.inliers >= kOverlapMinInliers && out.X.matrix().allFinite();
-  return out;
+  OverlapFit fit(sources, poses, map, X0, gate_m, min_gate_m, huber_m, score_distance_m);
+  fit.run(iterations);
+  return fit.result();
 }
 
 std::vector<Eigen::Matrix3Xd> downsampledScans(const KeyframedLidar& l, const std::vector<std::size_t>& which,

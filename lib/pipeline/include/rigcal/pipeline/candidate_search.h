@@ -28,8 +28,11 @@ struct SearchResult {
   double best_coarse_share = 0.0;
 };
 
-/// Scores every candidate X by a short overlap fit of the coarse scans (static_candidate_iterations,
-/// gate from coarse_gate_m down to kCandidateMinGateM, share within static_score_distance_m),
+/// Scores every candidate X by a short overlap fit of the coarse scans against the map's coarse
+/// copy (BaseMap::coarse, when it has one; static_candidate_iterations,
+/// gate from coarse_gate_m down to kCandidateMinGateM, share within static_score_distance_m), by
+/// successive halving: all candidates take 1 step, then the better half by share 2, 4, ... steps in
+/// all, never fewer than kHalvingFloorPerRefined x static_refine_candidates (and `always`); then
 /// refines the best static_refine_candidates (and `always`, if given) on the coarse then the
 /// fine scans (kRefineIterations each), and returns the refined candidate with the largest share
 /// within kRefinedScoreDistanceM; with `always`, within kCandidateShareTie of it the lower
@@ -45,6 +48,7 @@ inline constexpr double kRefineFineGateM = 0.3, kRefineFineMinGateM = 0.05;     
 inline constexpr double kRefineHuberM = 0.05;                                   ///< [m]
 inline constexpr double kCandidateShareTie = 0.01;                              ///< [-]
 inline constexpr double kDefaultCandidateGateM = 1.0;                           ///< [m]
+inline constexpr int kHalvingFloorPerRefined = 2;
 SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedScans& scans, const BaseMap& map,
                               const InitialGuessSettings& settings, std::optional<std::size_t> always,
                               double coarse_gate_m = kDefaultCandidateGateM,

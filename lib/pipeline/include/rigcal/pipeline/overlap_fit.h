@@ -24,6 +24,10 @@ struct BaseMap {
   Eigen::Matrix3Xf points;
   Eigen::Matrix3Xd normals;  ///< zero column: no valid normal
   std::unique_ptr<NearestNeighbors> tree;
+  /// The same map voxelised again at kCoarseScanVoxelM (normals of the same k), for the first,
+  /// wide-gated fits of the candidate scoring: a query whose nearest point is far visits every
+  /// cell within that distance, about 9x fewer of them at 3x the voxel. Null inside a coarse map.
+  std::unique_ptr<BaseMap> coarse;
 };
 
 /// PCA normal of each point's k-neighbourhood where it is planar (the smallest spread below
@@ -34,7 +38,7 @@ inline constexpr double kPlanarSpreadRatio = 0.1;
 Eigen::Matrix3Xd planarNormals(const Eigen::Matrix3Xf& points, const NearestNeighbors& tree, int k);
 
 /// The base lidar's keyframe scans in W, voxelised at voxel_m, with a k-d tree and the planar
-/// normals of normal_neighbors neighbours.
+/// normals of normal_neighbors neighbours, and its coarse copy.
 BaseMap buildBaseMap(const KeyframedCapture& capture, double voxel_m, int normal_neighbors);
 
 struct OverlapResult {
@@ -57,6 +61,29 @@ inline constexpr double kOverlapDamping = 1e-9;      ///< LDLT damping relative 
 OverlapResult overlapFit(const std::vector<Eigen::Matrix3Xd>& sources, const std::vector<SE3>& poses,
                          const BaseMap& map, const SE3& X0, int iterations, double gate_m, double min_gate_m,
                          double huber_m, double score_distance_m);
+
+/// overlapFit in instalments, for a search that drops candidates between them: the constructor
+/// scores X0, run(n) takes up to n more Gauss-Newton steps, and run(a) then run(b) ends exactly
+/// where overlapFit with a + b iterations does. The sources, poses and map must outlive it.
+class OverlapFit {
+ public:
+  OverlapFit(const std::vector<Eigen::Matrix3Xd>& sources, const std::vector<SE3>& poses, const BaseMap& map,
+             const SE3& X0, double gate_m, double min_gate_m, double huber_m, double score_distance_m);
+  void run(int steps);
+  OverlapResult result() const;
+
+ private:
+  void evaluate();
+
+  const std::vector<Eigen::Matrix3Xd>* sources_;
+  const std::vector<SE3>* poses_;
+  const BaseMap* map_;
+  double gate_, min_gate_, huber_, score_distance_;
+  OverlapResult out_;
+  Mat6 H_ = Mat6::Zero();  ///< normal equations at out_.X
+  Vec6 g_ = Vec6::Zero();
+  bool done_ = false;      ///< too few inliers, a non-finite step or a step below kOverlapMinStep
+};
 
 /// Scans `which` of lidar l voxelised at voxel_m and thinned by a stride to at most max_points.
 std::vector<Eigen::Matrix3Xd> downsampledScans(const KeyframedLidar& l, const std::vector<std::size_t>& which,
