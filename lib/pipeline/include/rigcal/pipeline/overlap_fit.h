@@ -26,7 +26,8 @@ struct BaseMap {
   std::unique_ptr<NearestNeighbors> tree;
   /// The same map voxelised again at kCoarseScanVoxelM (normals of the same k), for the first,
   /// wide-gated fits of the candidate scoring: a query whose nearest point is far visits every
-  /// cell within that distance, about 9x fewer of them at 3x the voxel. Null inside a coarse map.
+  /// cell within that distance, up to 9x fewer on a densely sampled surface at 3x the voxel.
+  /// Null inside a coarse map.
   std::unique_ptr<BaseMap> coarse;
 };
 
