@@ -228,19 +228,8 @@ TEST(Icp, VoxelDownsampleKeepsOnePointPerVoxel) {
 }
 
 // voxelDownsample against a reference written here: a std::map from cell to the running sum in
-// input order, cells in key order. The same points (bit for bit) in the same order, with points
-// on both sides of zero (floor, not truncation), duplicates and a non-finite point.
-TEST(Icp, VoxelDownsampleIsEachCellsCentroidInCellOrder) {
-  Eigen::Matrix3Xf p(3, 4000);
-  std::uint64_t state = 7;
-  for (Eigen::Index i = 0; i < p.cols(); ++i)
-    for (int r = 0; r < 3; ++r) {
-      state = state * 6364136223846793005ull + 1442695040888963407ull;
-      p(r, i) = static_cast<float>(static_cast<double>(state >> 40) / 16777216.0 * 2.0 - 1.0);
-    }
-  p.col(10) = p.col(11);
-  p(1, 20) = std::numeric_limits<float>::quiet_NaN();
-  const double voxel = 0.25;
+// input order, cells in key order. The same points (bit for bit) in the same order.
+void expectTheReferenceCentroids(const Eigen::Matrix3Xf& p, double voxel) {
   std::map<std::tuple<long, long, long>, std::pair<Eigen::Vector3d, int>> cells;
   for (Eigen::Index i = 0; i < p.cols(); ++i) {
     if (!p.col(i).allFinite()) continue;
@@ -259,6 +248,24 @@ TEST(Icp, VoxelDownsampleIsEachCellsCentroidInCellOrder) {
     EXPECT_TRUE(d.col(k) == want) << "cell " << k;
     ++k;
   }
+}
+
+// Points on both sides of zero (floor, not truncation), duplicates and a non-finite point; and a
+// cloud whose cells span more than the 64 bits the packed sort has (its fallback).
+TEST(Icp, VoxelDownsampleIsEachCellsCentroidInCellOrder) {
+  Eigen::Matrix3Xf p(3, 4000);
+  std::uint64_t state = 7;
+  for (Eigen::Index i = 0; i < p.cols(); ++i)
+    for (int r = 0; r < 3; ++r) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      p(r, i) = static_cast<float>(static_cast<double>(state >> 40) / 16777216.0 * 2.0 - 1.0);
+    }
+  p.col(10) = p.col(11);
+  p(1, 20) = std::numeric_limits<float>::quiet_NaN();
+  expectTheReferenceCentroids(p, 0.25);
+  Eigen::Matrix3Xf wide = p;
+  wide.col(30) << 1e11f, -1e11f, 1e11f;  // 1e18 cells of 1e-7 m from the rest on each axis
+  expectTheReferenceCentroids(wide, 1e-7);
 }
 
 }  // namespace

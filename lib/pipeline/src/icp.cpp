@@ -7,7 +7,10 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <numeric>
 #include <tuple>
 #include <vector>
 
@@ -59,34 +62,58 @@ bool IcpTarget::hasNormals() const { return impl_->normals.cols() > 0; }
 
 Eigen::Matrix3Xf voxelDownsample(const Eigen::Matrix3Xf& points, double voxel_m) {
   if (!(voxel_m > 0.0)) return points;
-  // The finite points sorted by (cell, column): each cell's points are summed in input order and
-  // the cells come out in key order, with one sort instead of a tree node per cell.
-  struct Keyed {
-    std::tuple<long, long, long> cell;
-    Eigen::Index column;
-    bool operator<(const Keyed& o) const { return std::tie(cell, column) < std::tie(o.cell, o.column); }
-  };
-  std::vector<Keyed> keyed;
-  keyed.reserve(static_cast<std::size_t>(points.cols()));
+  std::vector<std::array<long, 3>> cell;  // of each finite point
+  std::vector<Eigen::Index> column;
+  cell.reserve(static_cast<std::size_t>(points.cols()));
+  column.reserve(static_cast<std::size_t>(points.cols()));
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
     if (!points.col(i).allFinite()) continue;
     const Eigen::Vector3d p = points.col(i).cast<double>();
-    keyed.push_back({std::make_tuple(static_cast<long>(std::floor(p.x() / voxel_m)),
-                                     static_cast<long>(std::floor(p.y() / voxel_m)),
-                                     static_cast<long>(std::floor(p.z() / voxel_m))),
-                     i});
+    cell.push_back({static_cast<long>(std::floor(p.x() / voxel_m)), static_cast<long>(std::floor(p.y() / voxel_m)),
+                    static_cast<long>(std::floor(p.z() / voxel_m))});
+    column.push_back(i);
   }
-  std::sort(keyed.begin(), keyed.end());
+  // The finite points in (cell, column) order: each cell's points are summed in input order and
+  // the cells come out in key order. One sort of 64-bit words (the cell's offsets from the lowest
+  // cell and the point's rank, packed in that order) where they fit, else of the ranks.
+  const std::size_t n = cell.size();
+  std::vector<std::size_t> order(n);
+  std::array<long, 3> lo{}, hi{};
+  for (int r = 0; r < 3; ++r) lo[r] = hi[r] = n > 0 ? cell[0][r] : 0;
+  for (const auto& c : cell)
+    for (int r = 0; r < 3; ++r) lo[r] = std::min(lo[r], c[r]), hi[r] = std::max(hi[r], c[r]);
+  const auto bits = [](unsigned long v) { return v == 0 ? 0 : 64 - __builtin_clzl(v); };
+  const int rank_bits = bits(n);
+  std::array<int, 3> axis_bits{};
+  int total = rank_bits;
+  // Offsets in unsigned arithmetic: hi - lo always fits there.
+  const auto offset = [&](long v, int r) { return static_cast<unsigned long>(v) - static_cast<unsigned long>(lo[r]); };
+  for (int r = 0; r < 3; ++r) total += axis_bits[r] = bits(offset(hi[r], r));
+  if (total <= 64) {
+    std::vector<std::uint64_t> word(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint64_t w = 0;
+      for (int r = 0; r < 3; ++r) w = (w << axis_bits[r]) | offset(cell[i][r], r);
+      word[i] = rank_bits == 0 ? w : (w << rank_bits) | i;
+    }
+    std::sort(word.begin(), word.end());
+    const std::uint64_t rank_mask = rank_bits == 0 ? 0 : ~std::uint64_t{0} >> (64 - rank_bits);
+    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::size_t>(word[i] & rank_mask);
+  } else {
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return std::tie(cell[a], a) < std::tie(cell[b], b); });
+  }
   Eigen::Index cells = 0;
-  for (std::size_t i = 0; i < keyed.size(); ++i) cells += i == 0 || keyed[i].cell != keyed[i - 1].cell;
+  for (std::size_t i = 0; i < n; ++i) cells += i == 0 || cell[order[i]] != cell[order[i - 1]];
   Eigen::Matrix3Xf out(3, cells);
   Eigen::Index k = 0;
-  for (std::size_t i = 0; i < keyed.size();) {
+  for (std::size_t i = 0; i < n;) {
+    const std::array<long, 3>& c = cell[order[i]];
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    int n = 0;
-    for (const auto& cell = keyed[i].cell; i < keyed.size() && keyed[i].cell == cell; ++i, ++n)
-      sum += points.col(keyed[i].column).cast<double>();
-    out.col(k++) = (sum / n).cast<float>();
+    int count = 0;
+    for (; i < n && cell[order[i]] == c; ++i, ++count) sum += points.col(column[order[i]]).cast<double>();
+    out.col(k++) = (sum / count).cast<float>();
   }
   return out;
 }

@@ -112,7 +112,7 @@ void OverlapFit::run(int steps) {
     }
     out_.X = boxplus(out_.X, d);
     gate_ = std::max(min_gate_, std::min(gate_, kOverlapGateRmseFactor * out_.rmse_m + min_gate_));
-    // A step this small ends the fit without scoring the new X (it is all but the scored one).
+    // A step this small ends the fit without scoring the new X (within kOverlapMinStep of the old).
     if (d.head<3>().norm() < kOverlapMinStep && d.tail<3>().norm() < kOverlapMinStep) {
       done_ = true;
       break;
