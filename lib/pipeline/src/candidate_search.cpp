@@ -263,8 +263,8 @@ SearchResult searchCandidates(const std::vector<SE3>& candidates, const PlacedSc
   // better half by share goes on while the steps double, up to static_candidate_iterations; never
   // fewer than kHalvingFloorPerRefined x static_refine_candidates go on, and `always` always does.
   // A fit run in instalments ends where one run at once does, so the halving only decides which
-  // candidates are ranked after the last instalment.
-  // The wide gates of these first fits query the coarse map (the coarse scans' resolution).
+  // candidates are ranked after the last instalment. These first fits' wide gates query the
+  // coarse map (the coarse scans' resolution).
   const BaseMap& coarse_map = map.coarse ? *map.coarse : map;
   std::vector<std::optional<OverlapFit>> fits(candidates.size());
   forEachIndex(candidates.size(), threads, [&](std::size_t c) {

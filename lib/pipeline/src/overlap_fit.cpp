@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "rigcal/pipeline/icp.h"
 
@@ -41,18 +42,19 @@ Eigen::Matrix3Xd planarNormals(const Eigen::Matrix3Xf& points, const NearestNeig
 }
 
 BaseMap buildBaseMap(const KeyframedCapture& cap, double voxel_m, int normal_neighbors) {
-  BaseMap m;
+  const auto mapOf = [&](Eigen::Matrix3Xf points) {
+    BaseMap m;
+    m.points = std::move(points);
+    m.tree = std::make_unique<NearestNeighbors>(m.points);
+    m.normals = planarNormals(m.points, *m.tree, normal_neighbors);
+    return m;
+  };
   const KeyframedLidar& base = cap.lidars[0];
   Eigen::Matrix3Xf all(3, 0);
   for (std::size_t i = 0; i < base.scans.size(); ++i)
     all = voxelDownsample(concat(all, transformed(cap.T_W_B[base.keyframe[i]], base.scans[i].points)), voxel_m);
-  m.points = all;
-  m.tree = std::make_unique<NearestNeighbors>(m.points);
-  m.normals = planarNormals(m.points, *m.tree, normal_neighbors);
-  m.coarse = std::make_unique<BaseMap>();
-  m.coarse->points = voxelDownsample(m.points, std::max(voxel_m, kCoarseScanVoxelM));
-  m.coarse->tree = std::make_unique<NearestNeighbors>(m.coarse->points);
-  m.coarse->normals = planarNormals(m.coarse->points, *m.coarse->tree, normal_neighbors);
+  BaseMap m = mapOf(std::move(all));
+  m.coarse = std::make_unique<BaseMap>(mapOf(voxelDownsample(m.points, std::max(voxel_m, kCoarseScanVoxelM))));
   return m;
 }
 
