@@ -128,6 +128,59 @@ TEST(IcpNearestNeighbors, NearestIsTheClosestPointOnManyQueries) {
   }
 }
 
+// A gated nearest() that cannot reach a point skips the tree search (the empty-space grid). On
+// clouds with wide empty space, a flat one (a box of no height), a line, a lone point and one
+// whose far outlier makes the grid's cells coarse, a query at every distance, inside the cloud's
+// box and beyond it, finds with a gate at (or just above) its nearest distance what the ungated
+// query finds, and nothing with a gate just below.
+TEST(IcpNearestNeighbors, AGatedQueryFindsWhatTheUngatedOneFindsWhereverItIs) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<Eigen::Matrix3Xf> clouds;
+  Eigen::Matrix3Xf two(3, 2000);  // two 1 m blobs 30 m apart
+  for (int i = 0; i < two.cols(); ++i)
+    two.col(i) = Eigen::Vector3f(u(rng), u(rng), u(rng)) + Eigen::Vector3f(i % 2 == 0 ? 0.0f : 30.0f, 0.0f, 0.0f);
+  clouds.push_back(two);
+  Eigen::Matrix3Xf flat(3, 1500);  // the floor z = 0 with a 4 m hole
+  for (int i = 0; i < flat.cols(); ++i) {
+    Eigen::Vector3f p(10.0f * u(rng), 10.0f * u(rng), 0.0f);
+    if (p.head<2>().norm() < 4.0f) p.x() += p.x() >= 0.0f ? 4.0f : -4.0f;
+    flat.col(i) = p;
+  }
+  clouds.push_back(flat);
+  Eigen::Matrix3Xf line(3, 300);
+  for (int i = 0; i < line.cols(); ++i) line.col(i) = Eigen::Vector3f(0.05f * i, 1.0f, -2.0f);
+  clouds.push_back(line);
+  clouds.push_back(Eigen::Matrix3Xf::Constant(3, 1, 0.5f));
+  Eigen::Matrix3Xf outlier = boxAndSphere(rng, 1000);
+  outlier.col(0) = Eigen::Vector3f(5000.0f, -3000.0f, 200.0f);
+  clouds.push_back(outlier);
+  for (std::size_t k = 0; k < clouds.size(); ++k) {
+    const NearestNeighbors tree(clouds[k]);
+    const Eigen::Vector3f lo = clouds[k].rowwise().minCoeff(), hi = clouds[k].rowwise().maxCoeff();
+    std::uniform_real_distribution<double> t(-0.3, 1.3);
+    for (int q = 0; q < 2000; ++q) {
+      Eigen::Vector3d x;
+      for (int r = 0; r < 3; ++r) x(r) = lo(r) + t(rng) * (hi(r) - lo(r) + 2.0) - 1.0;
+      const Neighbor free = tree.nearest(x);
+      ASSERT_GE(free.index, 0);
+      const double d = std::sqrt(free.squared_distance);
+      for (const double gate : {d, std::nextafter(d, 1e9), 1.001 * d, 2.0 * d, d + 0.05}) {
+        const Neighbor gated = tree.nearest(x, gate);
+        if (free.squared_distance <= gate * gate) {
+          ASSERT_EQ(gated.index, free.index) << "cloud " << k << " query " << q << " gate " << gate;
+          EXPECT_EQ(gated.squared_distance, free.squared_distance);
+        }
+      }
+      for (const double gate : {0.999 * d, 0.5 * d, std::max(0.0, d - 0.05)}) {
+        if (gate * gate < free.squared_distance) {
+          EXPECT_EQ(tree.nearest(x, gate).index, -1) << k << " " << q;
+        }
+      }
+    }
+  }
+}
+
 struct IcpCase {
   IcpMethod method;
   IcpRobustKernel kernel;

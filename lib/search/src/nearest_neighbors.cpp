@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <mutex>
 #include <numeric>
@@ -114,6 +115,106 @@ class NearestTree {
   std::vector<int> point_;     ///< leaf order -> row of xyz
 };
 
+// The Chebyshev distance, in cells, from every cell of a regular grid over the points' box to the
+// nearest cell that holds a point (capped at 255). A point in a cell D cells away along some axis
+// lies more than (D - 1) cells from the query along that axis, so a gated nearest() whose gate is
+// shorter than that has no answer and needs no tree search. Most gated queries of the overlap fits
+// and ICPs land far from the map (the parts of a scan the map does not see), and each would walk
+// the tree down to its leaves first. The grid has at most kCellsPerPoint cells per point, so it
+// costs about what the tree does to build.
+class EmptySpace {
+ public:
+  explicit EmptySpace(const std::vector<float>& xyz) {
+    const std::size_t n = xyz.size() / 3;
+    if (n == 0) return;
+    for (int r = 0; r < 3; ++r) lo_[r] = hi_[r] = xyz[static_cast<std::size_t>(r)];
+    for (std::size_t i = 0; i < n; ++i)
+      for (int r = 0; r < 3; ++r) {
+        lo_[r] = std::min(lo_[r], static_cast<double>(xyz[3 * i + r]));
+        hi_[r] = std::max(hi_[r], static_cast<double>(xyz[3 * i + r]));
+      }
+    // The cell: the cube of the box's volume per kCellsPerPoint points, grown until the cells fit.
+    const double max_cells = kCellsPerPoint * static_cast<double>(n);
+    double volume = 1.0, longest = 0.0;
+    for (int r = 0; r < 3; ++r) longest = std::max(longest, hi_[r] - lo_[r]);
+    if (!(longest > 0.0)) return;
+    for (int r = 0; r < 3; ++r) volume *= std::max(hi_[r] - lo_[r], longest * 1e-6);
+    cell_ = std::cbrt(volume / max_cells);
+    const auto cells = [&] {
+      double c = 1.0;
+      for (int r = 0; r < 3; ++r) c *= std::floor((hi_[r] - lo_[r]) / cell_) + 3.0;  // one pad cell per side
+      return c;
+    };
+    while (cells() > max_cells) cell_ *= 1.25;
+    for (int r = 0; r < 3; ++r) dims_[r] = static_cast<int>(std::floor((hi_[r] - lo_[r]) / cell_)) + 3;
+    stride_[0] = 1;
+    stride_[1] = dims_[0];
+    stride_[2] = static_cast<std::ptrdiff_t>(dims_[0]) * dims_[1];
+    steps_ = std::vector<std::uint8_t>(static_cast<std::size_t>(stride_[2] * dims_[2]), kFar);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double p[3] = {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
+      steps_[static_cast<std::size_t>(index(p))] = 0;
+    }
+    // Two raster passes, each taking one more than the least of the 13 neighbours already passed:
+    // with unit steps to all 26 neighbours this is the Chebyshev distance (in cells, capped). The
+    // pad cells are never updated, so no neighbour lies outside the grid.
+    std::vector<std::ptrdiff_t> before;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::ptrdiff_t d = dx * stride_[0] + dy * stride_[1] + dz * stride_[2];
+          if (d < 0) before.push_back(d);
+        }
+    const auto relax = [&](std::ptrdiff_t c, int sign) {
+      int least = steps_[static_cast<std::size_t>(c)];
+      for (const std::ptrdiff_t d : before) least = std::min(least, steps_[static_cast<std::size_t>(c + sign * d)] + 1);
+      steps_[static_cast<std::size_t>(c)] = static_cast<std::uint8_t>(std::min<int>(least, kFar));
+    };
+    for (int z = 1; z + 1 < dims_[2]; ++z)
+      for (int y = 1; y + 1 < dims_[1]; ++y)
+        for (int x = 1; x + 1 < dims_[0]; ++x) relax(x + y * stride_[1] + z * stride_[2], 1);
+    for (int z = dims_[2] - 2; z >= 1; --z)
+      for (int y = dims_[1] - 2; y >= 1; --y)
+        for (int x = dims_[0] - 2; x >= 1; --x) relax(x + y * stride_[1] + z * stride_[2], -1);
+  }
+
+  /// True when no point lies within `gate` [m] of q; false when one may.
+  bool beyond(const float q[3], double gate) const {
+    if (steps_.empty() || !(gate < std::numeric_limits<double>::infinity())) return false;
+    // Clamping q to the box moves it no farther from any point (the box is convex), so the
+    // clamped query's cell bounds q's distance too, as does the distance to the box itself.
+    double c[3], outside2 = 0.0;
+    for (int r = 0; r < 3; ++r) {
+      c[r] = std::clamp(static_cast<double>(q[r]), lo_[r], hi_[r]);
+      outside2 += (q[r] - c[r]) * (q[r] - c[r]);
+    }
+    const int steps = steps_[static_cast<std::size_t>(index(c))];
+    const double apart = std::max(std::sqrt(outside2), (steps - 1) * cell_);
+    // The margin covers the rounding of cell indices and of the tree's float distances.
+    return apart > gate * (1.0 + kMargin) + kMargin;
+  }
+
+ private:
+  static constexpr double kCellsPerPoint = 4.0;
+  static constexpr std::uint8_t kFar = 255;
+  static constexpr double kMargin = 1e-6;
+
+  std::ptrdiff_t index(const double p[3]) const {
+    std::ptrdiff_t at = 0;
+    for (int r = 0; r < 3; ++r) {
+      const int i = std::clamp(static_cast<int>(std::floor((p[r] - lo_[r]) / cell_)), 0, dims_[r] - 3) + 1;
+      at += i * stride_[r];
+    }
+    return at;
+  }
+
+  double lo_[3] = {0.0, 0.0, 0.0}, hi_[3] = {0.0, 0.0, 0.0};
+  double cell_ = 0.0;
+  int dims_[3] = {0, 0, 0};
+  std::ptrdiff_t stride_[3] = {0, 0, 0};
+  std::vector<std::uint8_t> steps_;  ///< Chebyshev cells to the nearest point's cell, per cell
+};
+
 }  // namespace
 
 struct NearestNeighbors::Impl {
@@ -123,6 +224,7 @@ struct NearestNeighbors::Impl {
   flann::SearchParams exact{-1, 0.0f, true};  ///< unlimited checks, no approximation, sorted
   mutable std::once_flag nearest_built;
   mutable std::unique_ptr<NearestTree> nearest_tree;
+  mutable std::unique_ptr<EmptySpace> empty_space;
 
   template <typename Matrix>
   void build(const Matrix& points) {
@@ -140,8 +242,13 @@ struct NearestNeighbors::Impl {
   }
 
   Neighbor nearest(const Eigen::Vector3d& q, float bound) const {
-    std::call_once(nearest_built, [this] { nearest_tree = std::make_unique<NearestTree>(xyz); });
+    std::call_once(nearest_built, [this] {
+      nearest_tree = std::make_unique<NearestTree>(xyz);
+      empty_space = std::make_unique<EmptySpace>(xyz);
+    });
     const float query[3] = {static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())};
+    if (bound < std::numeric_limits<float>::max() && empty_space->beyond(query, std::sqrt(static_cast<double>(bound))))
+      return {};
     const int row = nearest_tree->nearest(query, bound);
     if (row < 0) return {};
     return {original_index[static_cast<std::size_t>(row)], static_cast<double>(bound)};
