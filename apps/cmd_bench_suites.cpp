@@ -220,6 +220,7 @@ void addRealSweep(const bench::RealSweepResult& r, int threads, json* j, json* t
     error_rows.push_back({r.from_config.lidars[k], cell(r.auto_vs_config[k].deg), cell(1e3 * r.auto_vs_config[k].m)});
   }
   (*j)["real_sweep"] = {{"dir", r.dir},
+                        {"repetitions", r.repetitions},
                         {"runs", json::array({realSweepRun(r.from_config), realSweepRun(r.from_auto)})},
                         {"auto_vs_config", errors},
                         {"cpu_ratio_auto_to_config", number(r.cpu_ratio)}};
@@ -242,8 +243,9 @@ void addRealSweep(const bench::RealSweepResult& r, int threads, json* j, json* t
   tables->push_back(table("Real sweep " + what + ": the auto result from the config start's",
                           {"lidar", "[deg]", "[mm]"}, error_rows));
   notes->push_back("Real sweep " + r.dir + ": config.yaml as it is, then with every non-base lidar's "
-                   "initial_extrinsic: auto (poses and everything else unchanged). Peak RSS is the process's "
-                   "VmHWM, reset before each run.");
+                   "initial_extrinsic: auto (poses and everything else unchanged), " +
+                   std::to_string(r.repetitions) + " times each, alternating; each run is its repetition with "
+                   "the least CPU. Peak RSS is the process's VmHWM, reset before each run.");
 }
 
 json pipelineJson(bool quick, const std::string& real_sweep) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <utility>
 
 #include "measure.h"
 #include "rigcal/bench/suites.h"
@@ -53,11 +54,17 @@ RealSweepResult runRealSweep(const std::string& dir, int num_threads) {
   RealSweepResult out;
   out.dir = dir;
   const Config config = loadConfig((fs::path(dir) / "config.yaml").string());
-  out.from_config = runOnce("config start", config, num_threads);
   Config automatic = config;
   for (LidarSettings& l : automatic.lidars)
     if (l.name != config.base_lidar) l.initial_extrinsic.reset();
-  out.from_auto = runOnce("auto", automatic, num_threads);
+  const auto least = [](RealSweepRun* kept, RealSweepRun run) {
+    if (kept->name.empty() || run.time.cpu_s < kept->time.cpu_s) *kept = std::move(run);
+  };
+  out.repetitions = kRealSweepRepetitions;
+  for (int r = 0; r < out.repetitions; ++r) {
+    least(&out.from_config, runOnce("config start", config, num_threads));
+    least(&out.from_auto, runOnce("auto", automatic, num_threads));
+  }
   for (std::size_t k = 0; k < out.from_config.T_B_L.size() && k < out.from_auto.T_B_L.size(); ++k)
     out.auto_vs_config.push_back(poseError(out.from_auto.T_B_L[k], out.from_config.T_B_L[k]));
   out.cpu_ratio = out.from_auto.time.cpu_s / std::max(out.from_config.time.cpu_s, 1e-9);

@@ -41,8 +41,10 @@ std::vector<std::string> stageNames(const json& run) {
 
 // Both runs report their stages, peak memory under the issue's 1 GB, and the same status; the
 // automatic guess lands in the config start's basin (0.02 deg / 2 mm, as
-// MlccScene2.FromAutoWithItsPosesTheResultIsTheConfigsStarts).
-TEST(BenchRealSweep, BothRunsReportTheirStagesAndMemoryAndAutoReachesTheSameResult) {
+// MlccScene2.FromAutoWithItsPosesTheResultIsTheConfigsStarts) and takes at most 2x the CPU of the
+// run from the config's start (each the least of the suite's alternating repetitions). One test,
+// so the suite runs once.
+TEST(BenchRealSweep, BothRunsReportTheirStagesAndMemoryAndAutoReachesTheSameResultInAtMostTwiceTheTime) {
   ASSERT_TRUE(fs::exists(kData / "config.yaml")) << kData;
   const json& j = suite();
   ASSERT_TRUE(j.contains("real_sweep")) << j.dump(2);
@@ -74,15 +76,8 @@ TEST(BenchRealSweep, BothRunsReportTheirStagesAndMemoryAndAutoReachesTheSameResu
     EXPECT_LT(e["deg"].get<double>(), 0.02) << lidar;
     EXPECT_LT(e["m"].get<double>(), 0.002) << lidar;
   }
-}
-
-// KNOWN FAILING, disabled: the issue asks `auto` with the supplied poses to take at most 2x the
-// CPU of the run from the config's start; the ratio is printed by the test above's suite run
-// (cpu_ratio_auto_to_config) and in the issue note.
-TEST(BenchRealSweep, DISABLED_AutoTakesAtMostTwiceTheConfigStartsTime) {
-  const json& j = suite();
-  ASSERT_TRUE(j.contains("real_sweep"));
-  const double ratio = j["real_sweep"]["cpu_ratio_auto_to_config"].get<double>();
+  EXPECT_GE(rs["repetitions"].get<int>(), 2);
+  const double ratio = rs["cpu_ratio_auto_to_config"].get<double>();
   std::printf("auto / config start CPU: %.2f\n", ratio);
   EXPECT_LE(ratio, 2.0);
 }

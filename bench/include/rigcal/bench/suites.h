@@ -211,12 +211,18 @@ struct RealSweepRun {
   std::vector<SE3> T_B_L;              ///< their results
 };
 
-/// A real sweep (a folder with config.yaml) calibrated twice in one process: from the config's
-/// initial extrinsics, and with every non-base lidar's `initial_extrinsic: auto` (everything else,
-/// poses included, as the config says). The second run's time against the first's is the cost of
-/// the automatic initial guess on real data.
+/// Each run of a real sweep is repeated this many times, config start and auto alternating.
+inline constexpr int kRealSweepRepetitions = 2;
+
+/// A real sweep (a folder with config.yaml) calibrated in one process: from the config's initial
+/// extrinsics, and with every non-base lidar's `initial_extrinsic: auto` (everything else, poses
+/// included, as the config says), kRealSweepRepetitions times each, alternating, so that a drift
+/// of the machine's speed over the minutes reaches both. Each run is its repetition with the least
+/// CPU, the least disturbed by other load. The auto run's time against the config start's is the
+/// cost of the automatic initial guess on real data.
 struct RealSweepResult {
   std::string dir;
+  int repetitions = 0;
   RealSweepRun from_config, from_auto;
   std::vector<PoseError> auto_vs_config;  ///< per non-base lidar: the auto result from the config's
   double cpu_ratio = 0.0;                 ///< from_auto.time.cpu_s / from_config.time.cpu_s [-]
