@@ -116,12 +116,12 @@ class NearestTree {
 };
 
 // The Chebyshev distance, in cells, from every cell of a regular grid over the points' box to the
-// nearest cell that holds a point (capped at 255). A point in a cell D cells away along some axis
-// lies more than (D - 1) cells from the query along that axis, so a gated nearest() whose gate is
-// shorter than that has no answer and needs no tree search. Most gated queries of the overlap fits
-// and ICPs land far from the map (the parts of a scan the map does not see), and each would walk
-// the tree down to its leaves first. The grid has at most kCellsPerPoint cells per point, so it
-// costs about what the tree does to build.
+// nearest cell that holds a point (capped at 255). When the query's cell is D from every point's,
+// each point lies D or more cells away along some axis, so more than (D - 1) cell edges from the
+// query: a gated nearest() whose gate is shorter has no answer and needs no tree search. Most gated
+// queries of the overlap fits and ICPs land far from the map (the parts of a scan the map does not
+// see), and each would walk the tree down to its leaves first. The grid has at most
+// kCellsPerPoint cells per point, so it costs about what the tree does to build.
 class EmptySpace {
  public:
   explicit EmptySpace(const std::vector<float>& xyz) {

@@ -127,8 +127,10 @@ struct InitialGuessSettings {
   /// After the coarse refinement only the candidates within this share of the best get the
   /// fine fit [-].
   double static_fine_share_margin = 0.05;
-  /// Candidate search (static rotations and the sweep-axis circle alike): ICP iterations per
-  /// candidate, best candidates refined, inlier distance of the candidate score.
+  /// Candidate search (static rotations, the sweep-axis circle and the surface-normal rotations
+  /// alike): ICP iterations of the candidates that survive the successive halving (every candidate
+  /// takes 1, then the better half by share goes on to 2, 4, ... in all), best candidates refined,
+  /// inlier distance of the candidate score.
   int static_candidate_iterations = 8;  ///< [iterations]
   int static_refine_candidates = 5;     ///< [candidates]
   double static_score_distance_m = 0.3; ///< [m]
