@@ -345,7 +345,14 @@ knn is FLANN's search either way, so it costs the same. `nearest` has its own tr
 splits, 8 points per leaf, distances compared inline instead of through FLANN's virtual result
 set), and a bounded search: a query far from the tree (most of a wrong candidate's points, and
 the outliers of a right one) stops at the gate instead of searching for a neighbour the gate then
-rejects. The overlap fit and the ICP correspondences ask for exactly that.
+rejects. The overlap fit and the ICP correspondences ask for exactly that. Before the tree, a
+gated query consults an empty-space grid built with the tree: over the points' box, cells of the
+box's volume per 4 points, each holding the Chebyshev distance in cells to the nearest occupied cell
+(two raster passes of the 26-neighbour chamfer, which is exact for that distance; Rosenfeld and
+Pfaltz, J. ACM 13(4), 1966). A query in a cell D cells from every point lies more than D - 1 cells
+from each, so when that exceeds the gate it has no answer and the tree is not searched. The answer
+is unchanged; on the mlcc-scene2 automatic guess, 11.6 M of the 16.6 M gated queries have none, and
+they cost 69 % of the tree's node visits.
 
 ### Registration (Google benchmark)
 
