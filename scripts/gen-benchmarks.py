@@ -307,7 +307,7 @@ The grid build is about 25 ms of the fresh 1-thread run; the rest is the cut (pl
 trimming, lidar-frame clusters and noise moments for every clustered point).
 
 **Ratio against a k-d tree** (the work an ICP-based calibrator does per iteration):
-`BM_KdTreeBuildAndQuery5` builds a PCL KdTreeFLANN (`rigcal/search/nearest_neighbors.h`) over the same
+`BM_KdTreeBuildAndQuery5` builds the FLANN k-d tree of `rigcal/search/nearest_neighbors.h` over the same
 931 571 world points and queries the 5 nearest neighbours of each. Measured in one process with
 
 ```sh
@@ -454,7 +454,7 @@ planes. The eigenvalue cost c = sum_f N_f lambda_min(A_f) is exactly min over th
 sum r_i^2 (BALM2 eq. 16-22), so its Hessian is the Schur complement of the Hessian of sum r_i^2
 over the planes (envelope theorem); on the **noise-free** points at the truth every r_i = 0, the
 second-order terms r_i grad^2 r_i vanish and that Hessian is 2 sum grad r_i grad r_i^T. Hence
-`laplaceInformation` = H / (2 sigma^2) at the truth on noise-free points is the Fisher information,
+the information-scaled Hessian H / (2 sigma^2) (`RigProblem::linearize` with information scaling) at the truth on noise-free points is the Fisher information,
 and the bound of extrinsic k is the 6x6 marginal of its inverse (`marginalBlock`). Isotropic noise
 of one sigma for every lidar is used because then the unweighted eigenvalue cost is the maximum
 likelihood cost; the simulator's range/angle noise is not isotropic, and lidars of different sigma
