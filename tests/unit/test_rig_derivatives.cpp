@@ -1,4 +1,5 @@
-// Chained J and H of the rig problem (eq. 54) against finite differences of the total cost.
+// Chained J and H of the rig problem (eq. 54) against finite differences of the total cost, and the
+// gradient-only linearisation against the full one.
 #include <gtest/gtest.h>
 
 #include "rigcal/core/rig.h"
@@ -37,6 +38,14 @@ void checkRigDerivatives(RigProblemSettings settings, unsigned seed) {
   EXPECT_LT(test::relativeError(J, J_num), 1e-6);
   EXPECT_LT(test::relativeError(H, H_num), 1e-4);
   EXPECT_LT((H - H.transpose()).norm(), 1e-12 * H.norm());
+  // Without H (the uncertainty's consider term asks for the gradient alone): the same cost and
+  // gradient to the bit.
+  double cost_alone;
+  Eigen::VectorXd J_alone;
+  problem.linearize(state, &cost_alone, &J_alone, nullptr);
+  EXPECT_EQ(cost_alone, cost);
+  ASSERT_EQ(J_alone.size(), J.size());
+  EXPECT_TRUE(J_alone == J) << "largest difference " << (J_alone - J).cwiseAbs().maxCoeff();
 }
 
 }  // namespace

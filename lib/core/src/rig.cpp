@@ -151,7 +151,7 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
   parallelRanges(nf, num_parts, settings_.num_threads, [&](int p, int b, int e) {
     Partial& out = parts[p];
     out.J = Eigen::VectorXd::Zero(n);
-    out.H = Eigen::MatrixXd::Zero(n, n);
+    if (H) out.H = Eigen::MatrixXd::Zero(n, n);
     if (gradient_outer) out.G = Eigen::MatrixXd::Zero(n, n);
     std::vector<int> local_of_block(num_blocks_, -1);
     std::vector<int> blocks;
@@ -161,7 +161,8 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
       const auto world = worldClusters(state, i, &obs_index, &origin);
       if (world.size() < 2) continue;
       const Feature& f = features_[i];
-      const FeatureDerivatives d = featureDerivatives(f.kind, world, true, origin);
+      // Without H only J is needed; featureDerivatives computes it the same way either way.
+      const FeatureDerivatives d = featureDerivatives(f.kind, world, H != nullptr, origin);
       double w = weights_[i];
       out.cost += w * d.cost;
       if (information_scaling) {
@@ -181,9 +182,12 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
       for (std::size_t a = 0; a < blocks.size(); ++a) local_of_block[blocks[a]] = static_cast<int>(a);
       const int nl = 6 * static_cast<int>(blocks.size());
       const int r = static_cast<int>(d.s.size());
-      Eigen::MatrixXd Ut = Eigen::MatrixXd::Zero(nl, r);
       Eigen::VectorXd Jt = Eigen::VectorXd::Zero(nl);
-      Eigen::MatrixXd Ht = Eigen::MatrixXd::Zero(nl, nl);
+      Eigen::MatrixXd Ut, Ht;
+      if (H) {
+        Ut = Eigen::MatrixXd::Zero(nl, r);
+        Ht = Eigen::MatrixXd::Zero(nl, nl);
+      }
 
       for (std::size_t v = 0; v < obs_index.size(); ++v) {
         const auto& c = f.observations[obs_index[v]];
@@ -191,6 +195,11 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
         const int lp = pb >= 0 ? 6 * local_of_block[pb] : -1;
         const int le = eb >= 0 ? 6 * local_of_block[eb] : -1;
         const Vec6 g = d.J.segment<6>(6 * v);
+        if (!H) {
+          if (lp >= 0) Jt.segment<6>(lp) += g;
+          if (le >= 0) Jt.segment<6>(le) += extrinsicChainJacobian(state.T_W_B[c.keyframe]).transpose() * g;
+          continue;
+        }
         const auto Uv = d.U.middleRows(6 * v, 6);
         const Mat6& Dv = d.D[v];
         if (lp >= 0) {  // a pose perturbation is the same [+] of G(j,k)
@@ -222,13 +231,13 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
         Ht.block<6, 6>(lp, le) += Hpe;
         Ht.block<6, 6>(le, lp) += Hpe.transpose();
       }
-      Ht.noalias() += Ut * d.s.asDiagonal() * Ut.transpose();
+      if (H) Ht.noalias() += Ut * d.s.asDiagonal() * Ut.transpose();
 
       for (std::size_t a = 0; a < blocks.size(); ++a) {
         const int ga = 6 * blocks[a];
         out.J.segment<6>(ga) += w * Jt.segment<6>(6 * a);
         for (std::size_t bb = 0; bb < blocks.size(); ++bb) {
-          out.H.block<6, 6>(ga, 6 * blocks[bb]) += w * Ht.block<6, 6>(6 * a, 6 * bb);
+          if (H) out.H.block<6, 6>(ga, 6 * blocks[bb]) += w * Ht.block<6, 6>(6 * a, 6 * bb);
           if (gradient_outer)
             out.G.block<6, 6>(ga, 6 * blocks[bb]) +=
                 (w * w) * Jt.segment<6>(6 * a) * Jt.segment<6>(6 * bb).transpose();
@@ -239,13 +248,13 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
   });
   *cost = 0.0;
   *J = Eigen::VectorXd::Zero(n);
-  *H = Eigen::MatrixXd::Zero(n, n);
+  if (H) *H = Eigen::MatrixXd::Zero(n, n);
   if (gradient_outer) *gradient_outer = Eigen::MatrixXd::Zero(n, n);
   for (const auto& p : parts) {  // fixed order: identical for every thread count
     *cost += p.cost;
     if (p.J.size() == n) {
       *J += p.J;
-      *H += p.H;
+      if (H) *H += p.H;
       if (gradient_outer) *gradient_outer += p.G;
     }
   }

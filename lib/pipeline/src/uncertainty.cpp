@@ -149,8 +149,7 @@ UncertaintyTerms measureUncertainty(const UncertaintySettings& u, const Features
         RigProblem p(perturbed, M, K, ps);
         p.updateWeights(ref);
         Eigen::VectorXd g;
-        Eigen::MatrixXd Hp;
-        p.linearize(ref, &cost, &g, &Hp);
+        p.linearize(ref, &cost, &g, nullptr);  // the gradient alone: H is the reference's
         const Eigen::VectorXd dx = -ldlt.solve(g - g0);
         r.push_back(delta(p0.plus(ref, dx)));
         ++out.linearisations;

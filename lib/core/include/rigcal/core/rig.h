@@ -83,7 +83,8 @@ class RigProblem {
   /// Weighted total cost sum_i w_i N_i lambda(A_i) [m^2].
   double cost(const RigState& state) const;
 
-  /// Cost, exact gradient and Hessian of the weighted cost over the free blocks. With
+  /// Cost, exact gradient and (when H is given) Hessian of the weighted cost over the free
+  /// blocks; the gradient is the same either way. With
   /// information_scaling each feature's terms are also divided by 2 sigma_i^2 (its noise sigma),
   /// which turns H into the Laplace information of the free blocks. gradient_outer, when given,
   /// receives sum_i g_i g_i^T of the features' own (weighted, scaled) gradients g_i: the meat of
