@@ -351,8 +351,8 @@ box's volume per 4 points, each holding the Chebyshev distance in cells to the n
 (two raster passes of the 26-neighbour chamfer, which is exact for that distance; Rosenfeld and
 Pfaltz, J. ACM 13(4), 1966). A query in a cell D cells from every point lies more than D - 1 cells
 from each, so when that exceeds the gate it has no answer and the tree is not searched. The answer
-is unchanged; on the mlcc-scene2 automatic guess, 11.6 M of the 16.6 M gated queries have none, and
-they cost 69 % of the tree's node visits.
+is unchanged. Most of the automatic initial guess's gated queries have none: the parts of a lidar's
+scans that the base map does not see.
 
 ### Registration (Google benchmark)
 

@@ -195,27 +195,23 @@ void RigProblem::linearize(const RigState& state, double* cost, Eigen::VectorXd*
         const int lp = pb >= 0 ? 6 * local_of_block[pb] : -1;
         const int le = eb >= 0 ? 6 * local_of_block[eb] : -1;
         const Vec6 g = d.J.segment<6>(6 * v);
-        if (!H) {
-          if (lp >= 0) Jt.segment<6>(lp) += g;
-          if (le >= 0) Jt.segment<6>(le) += extrinsicChainJacobian(state.T_W_B[c.keyframe]).transpose() * g;
-          continue;
-        }
+        // A pose perturbation is the same [+] of G(j,k). Extrinsic perturbation e of T_B_Lk moves
+        // G(j,k) by d_r = R_j e_r, d_t = R_j e_t + t_j - Exp(R_j e_r) t_j (DESIGN.md "Chain to the
+        // rig state"); first derivative M_j = [[R_j, 0], [[t_j]x R_j, R_j]].
+        if (lp >= 0) Jt.segment<6>(lp) += g;
+        const Mat6 M = le >= 0 ? extrinsicChainJacobian(state.T_W_B[c.keyframe]) : Mat6(Mat6::Zero());
+        if (le >= 0) Jt.segment<6>(le) += M.transpose() * g;
+        if (!H) continue;
         const auto Uv = d.U.middleRows(6 * v, 6);
         const Mat6& Dv = d.D[v];
-        if (lp >= 0) {  // a pose perturbation is the same [+] of G(j,k)
-          Jt.segment<6>(lp) += g;
+        if (lp >= 0) {
           Ut.middleRows(lp, 6) += Uv;
           Ht.block<6, 6>(lp, lp) += Dv;
         }
         if (le < 0) continue;
-        // Extrinsic perturbation e of T_B_Lk moves G(j,k) by d_r = R_j e_r,
-        // d_t = R_j e_t + t_j - Exp(R_j e_r) t_j (DESIGN.md "Chain to the rig state");
-        // first derivative M_j = [[R_j, 0], [[t_j]x R_j, R_j]].
         const Mat3& R = state.T_W_B[c.keyframe].linear();
         const Vec3 t = state.T_W_B[c.keyframe].translation();
-        const Mat6 M = extrinsicChainJacobian(state.T_W_B[c.keyframe]);
         const Vec3 g_r = g.head<3>(), g_t = g.tail<3>();
-        Jt.segment<6>(le) += M.transpose() * g;
         Ut.middleRows(le, 6) += M.transpose() * Uv;
         Mat6 Hee = M.transpose() * Dv * M;
         // Second order of -Exp(R e_r) t_j: d^2/dphi^2 of -g_t^T (1/2)[phi]x^2 t = -(t g_t^T + g_t t^T)/2 + (g_t.t) I.

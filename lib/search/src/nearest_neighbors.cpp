@@ -121,7 +121,7 @@ class NearestTree {
 // query: a gated nearest() whose gate is shorter has no answer and needs no tree search. Most gated
 // queries of the overlap fits and ICPs land far from the map (the parts of a scan the map does not
 // see), and each would walk the tree down to its leaves first. The grid has at most
-// kCellsPerPoint cells per point, so it costs about what the tree does to build.
+// kCellsPerPoint cells per point, so its build and memory are linear in the points.
 class EmptySpace {
  public:
   explicit EmptySpace(const std::vector<float>& xyz) {
@@ -180,7 +180,7 @@ class EmptySpace {
 
   /// True when no point lies within `gate` [m] of q; false when one may.
   bool beyond(const float q[3], double gate) const {
-    if (steps_.empty() || !(gate < std::numeric_limits<double>::infinity())) return false;
+    if (steps_.empty()) return false;
     // Clamping q to the box moves it no farther from any point (the box is convex), so the
     // clamped query's cell bounds q's distance too, as does the distance to the box itself.
     double c[3], outside2 = 0.0;
