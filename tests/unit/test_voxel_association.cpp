@@ -148,6 +148,28 @@ TEST(VoxelAssoc, IdenticalClustersForOneTwoAndThreeThreads) {
   EXPECT_EQ(one.stats.rejected_voxels, two.stats.rejected_voxels);
 }
 
+TEST(VoxelAssoc, WithoutNoiseMomentsTheClustersAreTheSameAndTheirNoiseIsZero) {
+  const auto sweep = sampleSweep(boxRoom(), 3, 2, 4000, 0.01, 6);
+  VoxelSettings s = unitSettings();
+  const AssociationResult with = associateVoxels(sweep.input(), s);
+  s.noise_moments = false;
+  AssociationResult without = associateVoxels(sweep.input(), s);
+  ASSERT_GT(with.features.size(), 50u);
+  for (Feature& f : without.features)
+    for (const ClusterObservation& o : f.observations) EXPECT_TRUE(o.noise.covariance.isZero(0.0));
+  // With the moments copied over, everything else must agree to the bit.
+  ASSERT_EQ(with.features.size(), without.features.size());
+  for (std::size_t i = 0; i < with.features.size(); ++i) {
+    ASSERT_EQ(with.features[i].observations.size(), without.features[i].observations.size());
+    for (std::size_t o = 0; o < with.features[i].observations.size(); ++o) {
+      EXPECT_FALSE(with.features[i].observations[o].noise.covariance.isZero(0.0));
+      without.features[i].observations[o].noise = with.features[i].observations[o].noise;
+    }
+  }
+  expectSameFeatures(with.features, without.features);
+  EXPECT_EQ(with.stats.rejected_voxels, without.stats.rejected_voxels);
+}
+
 TEST(VoxelAssoc, InputOrderDoesNotMatter) {
   const auto sweep = sampleSweep(boxRoom(), 3, 2, 4000, 0.01, 5);
   AssociationInput in = sweep.input();

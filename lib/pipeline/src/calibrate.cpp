@@ -136,6 +136,7 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
     for (std::size_t i = 0; i < cap.lidars[k].scans.size(); ++i)
       in.scans.push_back(ScanRef{cap.lidars[k].keyframe[i], k, &cap.lidars[k].scans[i]});
   VoxelAssociator associator(vs);
+  associator.setNoiseMoments(false);  // only the final association's features enter the covariance
   AssociationResult last;
   double t_assoc = 0.0;
   int logged_round = -1;
@@ -200,6 +201,7 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
   const RigState& state = sr.state;
 
   // After: the finest association at the final state.
+  associator.setNoiseMoments(true);
   const Features final_features = associate(state, schedule.rounds - 1);
   result.runtime.push_back({"association", t_assoc});
   result.runtime.push_back({"optimisation", since(t_opt) - t_assoc});
@@ -248,6 +250,7 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
       VoxelSettings v = finest;
       v.schedule.clear();
       v.root_voxel_size_m = root_size_m;
+      v.noise_moments = false;  // the variants are solved, not propagated
       VoxelAssociator a(v);
       AssociationInput vin = in;
       vin.T_W_B = s.T_W_B;

@@ -150,11 +150,12 @@ class Cutter {
       for (; i < end && scratch_.refs[i].scan == s; ++i) {
         const Vec3 p_L = lidarPoint(scratch_.refs[i]);
         cluster.add(p_L);
-        noise.add(p_L);
+        if (s_.noise_moments) noise.add(p_L);
         if (s_.keep_point_indices) indices.back().push_back(scratch_.refs[i].point);
         if (ctx_.has_labels) countLabel(ctx_.scans[s]->label[scratch_.refs[i].point], &labels);
       }
-      feature.observations.push_back(ClusterObservation{ctx_.keyframe[s], lidar, cluster.finish(), noise.finish()});
+      feature.observations.push_back(ClusterObservation{ctx_.keyframe[s], lidar, cluster.finish(),
+                                                             s_.noise_moments ? noise.finish() : ClusterNoise{}});
     }
     std::sort(labels.begin(), labels.end(), [](const LabelCount& a, const LabelCount& b) { return a.label < b.label; });
     std::uint32_t best = 0;
@@ -200,7 +201,13 @@ void cutRootVoxel(const VoxelCutContext& ctx, const VoxelGrid::Root& root, doubl
   scratch->keep.resize(n);
   scratch->world.resize(n);
   scratch->tmp_world.resize(n);
+  // A root's points lie scattered through the scans' arrays: fetching ahead hides the misses.
+  constexpr std::size_t kAhead = 8;
   for (std::size_t i = 0; i < n; ++i) {
+    if (i + kAhead < n) {
+      const PointRef& a = root.refs[i + kAhead];
+      __builtin_prefetch(ctx.scans[a.scan]->points.col(a.point).data());
+    }
     const PointRef& r = root.refs[i];
     scratch->world[i] = ctx.R_W_L[r.scan] * ctx.scans[r.scan]->points.col(r.point).cast<double>() + (ctx.t_W_L[r.scan] - center);
   }

@@ -8,13 +8,15 @@ namespace rigcal {
 
 namespace {
 constexpr double kMaxCell = 1e9;  // |p_W / L| beyond this (or non-finite) is not inserted
-}
 
-VoxelKey VoxelGrid::keyOf(const Vec3& p_W) const {
-  const Vec3 c = (p_W / root_size_m_).array().floor();
+VoxelKey keyOfCell(const Vec3& cell) {
+  const Vec3 c = cell.array().floor();
   return VoxelKey{static_cast<std::int32_t>(c.x()), static_cast<std::int32_t>(c.y()),
                   static_cast<std::int32_t>(c.z())};
 }
+}  // namespace
+
+VoxelKey VoxelGrid::keyOf(const Vec3& p_W) const { return keyOfCell(p_W / root_size_m_); }
 
 void VoxelGrid::build(const std::vector<const Scan*>& scans, const std::vector<SE3>& G_W_L,
                       double root_size_m) {
@@ -42,17 +44,17 @@ void VoxelGrid::insertScan(std::uint32_t s, std::vector<char>* touched) {
   const Scan& scan = *scans_[s];
   const Mat3 R = G_inserted_[s].linear();
   const Vec3 t = G_inserted_[s].translation();
-  double r_max = 0.0;
+  double r2_max = 0.0;
   // Consecutive points of a scan mostly share a voxel: remember the last one to skip the hash.
   bool have_last = false;
   VoxelKey last_key;
   std::uint32_t last_index = 0;
   for (Eigen::Index i = 0; i < scan.points.cols(); ++i) {
     const Vec3 p_L = scan.points.col(i).cast<double>();
-    const Vec3 p_W = R * p_L + t;
-    if (!p_W.allFinite() || (p_W.cwiseAbs() / root_size_m_).maxCoeff() > kMaxCell) continue;
-    r_max = std::max(r_max, p_L.norm());
-    const VoxelKey key = keyOf(p_W);
+    const Vec3 cell = (R * p_L + t) / root_size_m_;  // p_W in root-voxel units
+    if (!cell.allFinite() || cell.cwiseAbs().maxCoeff() > kMaxCell) continue;
+    r2_max = std::max(r2_max, p_L.squaredNorm());
+    const VoxelKey key = keyOfCell(cell);
     if (!have_last || !(key == last_key)) {
       auto [it, inserted] = index_.try_emplace(key, static_cast<std::uint32_t>(roots_.size()));
       if (inserted) roots_.push_back(Root{key, {}});
@@ -66,7 +68,7 @@ void VoxelGrid::insertScan(std::uint32_t s, std::vector<char>* touched) {
       (*touched)[last_index] = 1;
     }
   }
-  r_max_[s] = r_max;
+  r_max_[s] = std::sqrt(r2_max);
 }
 
 int VoxelGrid::update(const std::vector<SE3>& G_W_L, double tolerance_m) {
@@ -82,10 +84,12 @@ int VoxelGrid::update(const std::vector<SE3>& G_W_L, double tolerance_m) {
     }
   }
   if (num_stale == 0) return 0;
-  for (Root& root : roots_) {
-    auto& refs = root.refs;
+  std::vector<std::size_t> kept(roots_.size());
+  for (std::size_t v = 0; v < roots_.size(); ++v) {
+    auto& refs = roots_[v].refs;
     refs.erase(std::remove_if(refs.begin(), refs.end(), [&](const PointRef& r) { return stale[r.scan] != 0; }),
                refs.end());
+    kept[v] = refs.size();
   }
   std::vector<char> touched(roots_.size(), 0);
   for (std::uint32_t s = 0; s < scans_.size(); ++s) {
@@ -93,8 +97,14 @@ int VoxelGrid::update(const std::vector<SE3>& G_W_L, double tolerance_m) {
     G_inserted_[s] = G_W_L[s];
     insertScan(s, &touched);
   }
+  // The kept refs are sorted, and so are those appended (scans in order, points in order): a
+  // merge restores the (scan, point) order. A root made by this update has no kept refs.
+  kept.resize(roots_.size(), 0);
   for (std::size_t v = 0; v < touched.size(); ++v)
-    if (touched[v]) std::sort(roots_[v].refs.begin(), roots_[v].refs.end());
+    if (touched[v]) {
+      auto& refs = roots_[v].refs;
+      std::inplace_merge(refs.begin(), refs.begin() + static_cast<std::ptrdiff_t>(kept[v]), refs.end());
+    }
   compact();
   return num_stale;
 }

@@ -61,6 +61,8 @@ class VoxelAssociator {
   }
 
   const VoxelSettings& settings() const { return settings_; }
+  /// VoxelSettings::noise_moments for the next calls (the grid is kept).
+  void setNoiseMoments(bool on) { settings_.noise_moments = on; }
   /// Forgets the grid; the next call builds it afresh.
   void reset() { grid_ = VoxelGrid(); }
 

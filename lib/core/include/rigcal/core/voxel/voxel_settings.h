@@ -41,6 +41,11 @@ struct VoxelSettings {
   /// Per lidar (index = ScanRef::lidar) point noise for the clusters' noise moments; a lidar
   /// without an entry uses PointNoiseModel's defaults.
   std::vector<PointNoiseModel> noise_models;
+  /// Also accumulate each cluster's noise moments (ClusterObservation::noise, the input of the
+  /// sandwich covariance, covariance.h). Off, they stay zero (a covariance formed from them falls
+  /// back to isotropic noise) and the cut saves a 9 x 9 update per clustered point: for
+  /// associations whose features only enter a solve.
+  bool noise_moments = true;
   /// A scan keeps its place in the grid between rounds while none of its points moved more than
   /// this since it was inserted [m]; otherwise it is re-inserted (VoxelAssociator only).
   double grid_reuse_tolerance_m = 0.01;
