@@ -245,11 +245,13 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
     StageSettings stage = schedule.stage;
     stage.noise_sigma_m = sigma;
     const VoxelSettings finest = vs.forRound(static_cast<std::size_t>(schedule.rounds - 1));
-    const AssociateVariantFn variant = [&](const RigState& s, double root_size_m, const Vec3& shift_m) {
+    const AssociateVariantFn variant = [&](const RigState& s, double root_size_m, const Vec3& shift_m,
+                                           int num_threads) {
       throwIfCancelled(settings.cancelled, "in the uncertainty step");
       VoxelSettings v = finest;
       v.schedule.clear();
       v.root_voxel_size_m = root_size_m;
+      v.num_threads = num_threads;
       v.noise_moments = false;  // the variants are solved, not propagated
       VoxelAssociator a(v);
       AssociationInput vin = in;

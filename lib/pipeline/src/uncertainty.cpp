@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 
 #include <Eigen/Cholesky>
+
+#include "rigcal/core/parallel.h"
 
 namespace rigcal {
 
@@ -12,6 +15,9 @@ namespace {
 // An association variant is solved by Gauss-Newton steps from the reference until a step moves no
 // parameter by more than this [rad or m] (at most resolve_iterations steps).
 constexpr double kVariantStepTolerance = 1e-6;
+// Association variants run at once, at most: each holds a grid and an association, so the step's
+// memory stays within that of two associations whatever the thread count.
+constexpr int kConcurrentVariants = 2;
 
 // The LM's smallest diagonal damping, so that a direction the data does not constrain stays put.
 void addSmallestDamping(Eigen::MatrixXd* H) {
@@ -100,26 +106,49 @@ UncertaintyTerms measureUncertainty(const UncertaintySettings& u, const Features
   // points moves the optimum by little, so two or three steps converge where LM's damped start
   // would take several).
   if (associate) {
-    auto solveVariant = [&](const Features& variant) {
-      RigProblem p(variant, M, K, rigProblemSettings(stage));
-      RigState s = ref;
-      for (int it = 0; it < u.resolve_iterations; ++it) {
-        const Eigen::VectorXd dx = newtonStep(p, s);
-        s = p.plus(s, dx);
-        ++out.linearisations;
-        if (dx.cwiseAbs().maxCoeff() < kVariantStepTolerance) break;
-      }
-      return s;
+    struct Variant {
+      double root_size_m;
+      Vec3 shift_m;
     };
-    std::vector<Eigen::VectorXd> d;
+    std::vector<Variant> variants;
     // Each fraction shifts the grid along x, y and z alone and along the diagonal: with the root
     // sizes, at least six variants, so the spread can have full rank (3 variants cover at most
     // 3 of the 6 directions of an extrinsic).
     const Vec3 shift_axes[4] = {Vec3::Ones(), Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()};
     for (double sh : u.grid_shifts)
-      for (const Vec3& axis : shift_axes)
-        d.push_back(delta(solveVariant(associate(ref, root_size_m, sh * root_size_m * axis))));
-    for (double f : u.root_size_factors) d.push_back(delta(solveVariant(associate(ref, f * root_size_m, Vec3::Zero()))));
+      for (const Vec3& axis : shift_axes) variants.push_back({root_size_m, sh * root_size_m * axis});
+    for (double f : u.root_size_factors) variants.push_back({f * root_size_m, Vec3::Zero()});
+    // The variants are independent, so they share the threads: a grid's insertion is serial, and
+    // several variants at once keep every thread busy where one at a time would not. Association
+    // and linearisation give the same bits for any thread count, so the spread does too.
+    const int V = static_cast<int>(variants.size());
+    const int at_once = std::max(1, std::min({stage.num_threads, V, kConcurrentVariants}));
+    const int threads_each = std::max(1, stage.num_threads / at_once);
+    std::vector<Eigen::VectorXd> d(variants.size());
+    std::vector<int> steps(variants.size(), 0);
+    std::vector<std::exception_ptr> failed(variants.size());
+    parallelRanges(V, V, at_once, [&](int v, int, int) {
+      try {
+        const Variant& x = variants[static_cast<std::size_t>(v)];
+        RigProblemSettings ps = rigProblemSettings(stage);
+        ps.num_threads = threads_each;
+        const Features features_v = associate(ref, x.root_size_m, x.shift_m, threads_each);
+        RigProblem p(features_v, M, K, ps);  // holds a reference to the features
+        RigState s = ref;
+        for (int it = 0; it < u.resolve_iterations; ++it) {
+          const Eigen::VectorXd dx = newtonStep(p, s);
+          s = p.plus(s, dx);
+          ++steps[static_cast<std::size_t>(v)];
+          if (dx.cwiseAbs().maxCoeff() < kVariantStepTolerance) break;
+        }
+        d[static_cast<std::size_t>(v)] = delta(s);
+      } catch (...) {
+        failed[static_cast<std::size_t>(v)] = std::current_exception();
+      }
+    });
+    for (const std::exception_ptr& e : failed)
+      if (e) std::rethrow_exception(e);
+    for (const int n : steps) out.linearisations += n;
     out.association = spreadCovariance(d);
   }
 

@@ -16,8 +16,10 @@
 namespace rigcal {
 
 /// Features of the final association with the root voxel size root_size_m and the grid shifted by
-/// shift_m (the world moved by -shift_m before the points are binned), at a state.
-using AssociateVariantFn = std::function<Features(const RigState& state, double root_size_m, const Vec3& shift_m)>;
+/// shift_m (the world moved by -shift_m before the points are binned), at a state, on num_threads
+/// threads. Called from several threads at once.
+using AssociateVariantFn =
+    std::function<Features(const RigState& state, double root_size_m, const Vec3& shift_m, int num_threads)>;
 
 struct UncertaintyTerms {
   /// Each in the layout of ExtrinsicCovariance (free extrinsics, lidar order); empty when off.
@@ -29,8 +31,9 @@ struct UncertaintyTerms {
 
 /// Runs the re-solutions from `state` (the solution) on `features` (its final association): a
 /// reference re-solve (warm-started LM), then from it one damped Newton step per jackknife block,
-/// two per association variant (each grid shift at root_size_m, then each root size factor) and
-/// one per lidar and consider parameter. `stage` is the
+/// Gauss-Newton steps until converged per association variant (each grid shift at root_size_m,
+/// then each root size factor; up to two variants at once over stage.num_threads) and one
+/// gradient per lidar and consider parameter. `stage` is the
 /// joint stage's settings (the reference's LM iterations are capped at settings.resolve_iterations). index[k]:
 /// lidar k's first row in the layout (-1 fixed), n its size.
 UncertaintyTerms measureUncertainty(const UncertaintySettings& settings, const Features& features,
