@@ -42,7 +42,9 @@ class DirectionSet {
           }
       }
   }
-  bool contains(const Vec3& n) const { return occupied_[cell(n)] != 0; }
+  /// 1 when the direction n (either sign) is occupied, else 0: a number to add, not a branch to
+  /// take (whether a direction is occupied is a coin toss for the branch predictor).
+  double occupancy(const Vec3& n) const { return static_cast<double>(occupied_[cell(n)]); }
 
  private:
   // The cell is row floor(acos(z) / cell) and column floor((atan2(y, x) + pi) / cell). The scoring
@@ -333,7 +335,7 @@ std::vector<Mat3> normalRotationCandidates(const KeyframedCapture& cap, int k, c
         return c % std::max<Eigen::Index>(1, cols / kNormalSearchNormalsPerScan) == 0;
       });
   const auto scored = scoredGrid(s.normal_search_step_deg * kDeg, M_PI, std::nullopt, threads, [&](const Mat3& R) {
-    return local.mean(R, [&](const Vec3& w) { return base.contains(w) ? 1.0 : 0.0; });
+    return local.mean(R, [&](const Vec3& w) { return base.occupancy(w); });
   });
   return separatedBest(scored, s.normal_search_candidates, s.normal_search_separation_deg * kDeg);
 }
