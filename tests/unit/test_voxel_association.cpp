@@ -155,7 +155,7 @@ TEST(VoxelAssoc, WithoutNoiseMomentsTheClustersAreTheSameAndTheirNoiseIsZero) {
   s.noise_moments = false;
   AssociationResult without = associateVoxels(sweep.input(), s);
   ASSERT_GT(with.features.size(), 50u);
-  for (Feature& f : without.features)
+  for (const Feature& f : without.features)
     for (const ClusterObservation& o : f.observations) EXPECT_TRUE(o.noise.covariance.isZero(0.0));
   // With the moments copied over, everything else must agree to the bit.
   ASSERT_EQ(with.features.size(), without.features.size());

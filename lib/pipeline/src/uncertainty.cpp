@@ -15,8 +15,8 @@ namespace {
 // An association variant is solved by Gauss-Newton steps from the reference until a step moves no
 // parameter by more than this [rad or m] (at most resolve_iterations steps).
 constexpr double kVariantStepTolerance = 1e-6;
-// Association variants run at once, at most: each holds a grid and an association, so the step's
-// memory stays within that of two associations whatever the thread count.
+// At most this many association variants run at once: each holds a grid and an association, so
+// the step's memory stays within that of two variants whatever the thread count.
 constexpr int kConcurrentVariants = 2;
 
 // The LM's smallest diagonal damping, so that a direction the data does not constrain stays put.
