@@ -115,6 +115,9 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
   VoxelSettings vs = settings.association;
   vs.num_threads = settings.num_threads;
   vs.noise_models.clear();
+  // Only the final association's features enter the covariance: the schedule's and the
+  // uncertainty variants' (finest, below) are solved alone and go without noise moments.
+  vs.noise_moments = false;
   // Initial extrinsics: the config's, or automatic (`auto`, static captures; initial_guess.h).
   const auto t_initial = Clock::now();
   std::vector<LidarInitialGuess> guesses;
@@ -136,7 +139,6 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
     for (std::size_t i = 0; i < cap.lidars[k].scans.size(); ++i)
       in.scans.push_back(ScanRef{cap.lidars[k].keyframe[i], k, &cap.lidars[k].scans[i]});
   VoxelAssociator associator(vs);
-  associator.setNoiseMoments(false);  // only the final association's features enter the covariance
   AssociationResult last;
   double t_assoc = 0.0;
   int logged_round = -1;
@@ -252,7 +254,6 @@ CalibrationRun calibrate(Capture capture, const CalibrateSettings& settings, con
       v.schedule.clear();
       v.root_voxel_size_m = root_size_m;
       v.num_threads = num_threads;
-      v.noise_moments = false;  // the variants are solved, not propagated
       VoxelAssociator a(v);
       AssociationInput vin = in;
       vin.T_W_B = s.T_W_B;

@@ -9,14 +9,13 @@ namespace rigcal {
 namespace {
 constexpr double kMaxCell = 1e9;  // |p_W / L| beyond this (or non-finite) is not inserted
 
+// The root voxel of a point given in root-voxel units (p_W / L).
 VoxelKey keyOfCell(const Vec3& cell) {
   const Vec3 c = cell.array().floor();
   return VoxelKey{static_cast<std::int32_t>(c.x()), static_cast<std::int32_t>(c.y()),
                   static_cast<std::int32_t>(c.z())};
 }
 }  // namespace
-
-VoxelKey VoxelGrid::keyOf(const Vec3& p_W) const { return keyOfCell(p_W / root_size_m_); }
 
 void VoxelGrid::build(const std::vector<const Scan*>& scans, const std::vector<SE3>& G_W_L,
                       double root_size_m) {

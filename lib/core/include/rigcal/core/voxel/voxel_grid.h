@@ -58,7 +58,6 @@ class VoxelGrid {
   /// Root indices in increasing key order: the deterministic output order.
   std::vector<std::uint32_t> sortedOrder() const;
   double rootSize() const { return root_size_m_; }
-  VoxelKey keyOf(const Vec3& p_W) const;
 
  private:
   void insertScan(std::uint32_t s, std::vector<char>* touched);
