@@ -253,3 +253,84 @@ TEST(StaticSearch, LidarsEstimatedSideBySideGiveEachOnesOwnResult) {
     EXPECT_LT(Eigen::AngleAxisd((truth.inverse() * g.T_B_L).linear()).angle() / kDeg, 0.5) << g.name;
   }
 }
+
+namespace {
+
+// normalRotationCandidates' score written out in full, as docs/initial-guess.md step 5 states it:
+// the share of the lidar's normals (every stride-th valid one of its keyframe) that fall, turned
+// into the world, on a latitude-longitude cell of the base map's normals (either sign, dilated by
+// one cell), for every rotation of the grid; the best first (grid order on ties), then the best
+// separated ones. The search itself stops counting a rotation early; this counts every normal.
+std::vector<Mat3> everyRotationScored(const KeyframedCapture& cap, const BaseMap& map, const InitialGuessSettings& s) {
+  const double cell = s.normal_search_cell_deg * kDeg;
+  const int rows = static_cast<int>(std::ceil(M_PI / cell)), cols = static_cast<int>(std::ceil(2.0 * M_PI / cell));
+  const auto cellOf = [&](const Vec3& n) {
+    const int r = std::clamp(static_cast<int>(std::acos(std::clamp(n.z(), -1.0, 1.0)) / cell), 0, rows - 1);
+    const int c = std::clamp(static_cast<int>((std::atan2(n.y(), n.x()) + M_PI) / cell), 0, cols - 1);
+    return r * cols + c;
+  };
+  std::vector<char> hit(static_cast<std::size_t>(rows * cols), 0), occupied(hit.size(), 0);
+  for (Eigen::Index i = 0; i < map.normals.cols(); ++i)
+    if (map.normals.col(i).squaredNorm() >= kMinNormalSquaredNorm)
+      hit[cellOf(map.normals.col(i))] = hit[cellOf(-map.normals.col(i))] = 1;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c)
+      if (hit[r * cols + c])
+        for (int dr = -1; dr <= 1; ++dr)
+          for (int dc = -1; dc <= 1; ++dc) occupied[std::clamp(r + dr, 0, rows - 1) * cols + (c + dc + cols) % cols] = 1;
+
+  const Eigen::Matrix3Xf pts = voxelDownsample(cap.lidars[1].scans[0].points, kNormalSearchVoxelM);
+  const NearestNeighbors tree(pts);
+  const Eigen::Matrix3Xd n = planarNormals(pts, tree, kNormalSearchNeighbors);
+  const Eigen::Index stride = std::max<Eigen::Index>(1, n.cols() / kNormalSearchNormalsPerScan);
+  std::vector<Vec3> local;
+  for (Eigen::Index c = 0; c < n.cols(); c += stride)
+    if (n.col(c).squaredNorm() >= kMinNormalSquaredNorm) local.push_back(n.col(c));
+
+  std::vector<std::pair<double, Mat3>> scored;
+  const double step = s.normal_search_step_deg * kDeg;
+  const int m = static_cast<int>(std::floor(M_PI / step));
+  for (int a = -m; a <= m; ++a)
+    for (int b = -m; b <= m; ++b)
+      for (int c = -m; c <= m; ++c) {
+        const Vec3 v = Vec3(a, b, c) * step;
+        if (v.norm() > M_PI + 1e-9) continue;
+        const Mat3 R = expSO3(v);
+        int hits = 0;
+        for (const Vec3& w : local) hits += occupied[cellOf(cap.T_W_B[0].linear() * R * w)];
+        scored.push_back({static_cast<double>(hits) / static_cast<double>(local.size()), R});
+      }
+  std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  std::vector<Mat3> best;
+  for (const auto& [score, R] : scored) {
+    if (static_cast<int>(best.size()) >= s.normal_search_candidates) break;
+    bool far = true;
+    for (const Mat3& B : best)
+      far = far && Eigen::AngleAxisd(B.transpose() * R).angle() >= s.normal_search_separation_deg * kDeg;
+    if (far) best.push_back(R);
+  }
+  return best;
+}
+
+}  // namespace
+
+// The surface-normal search over SO(3) stops counting a rotation once it has missed more often than
+// the picks allow; it picks exactly what scoring every rotation in full picks, in the same order,
+// with the base map's directions coarse (3 deg cells, the default: few misses) and fine (1 deg: a
+// sparse direction set, many rounds of the miss allowance), on 1 and 2 threads.
+TEST(StaticSearch, TheSurfaceNormalSearchPicksWhatScoringEveryRotationInFullPicks) {
+  const KeyframedCapture cap = staticCapture(kTruth, std::nullopt);
+  for (const double cell_deg : {3.0, 1.0}) {
+    InitialGuessSettings s;
+    s.normal_search_cell_deg = cell_deg;
+    const BaseMap map = buildBaseMap(cap, s.base_map_voxel_m, s.overlap_icp.normal_neighbors);
+    const std::vector<Mat3> expected = everyRotationScored(cap, map, s);
+    ASSERT_EQ(static_cast<int>(expected.size()), s.normal_search_candidates);
+    for (const int threads : {1, 2}) {
+      const std::vector<Mat3> picks = normalRotationCandidates(cap, 1, map, s, threads);
+      ASSERT_EQ(picks.size(), expected.size()) << cell_deg << " deg, " << threads << " threads";
+      for (std::size_t i = 0; i < picks.size(); ++i)
+        EXPECT_TRUE(picks[i] == expected[i]) << "pick " << i << ", " << cell_deg << " deg, " << threads << " threads";
+    }
+  }
+}

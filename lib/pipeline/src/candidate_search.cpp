@@ -42,9 +42,9 @@ class DirectionSet {
           }
       }
   }
-  /// 1 when the direction n (either sign) is occupied, else 0: a number to add, not a branch to
-  /// take (whether a direction is occupied is a coin toss for the branch predictor).
-  double occupancy(const Vec3& n) const { return static_cast<double>(occupied_[cell(n)]); }
+  /// 1 when the direction n (either sign) is empty, else 0: a number to add, not a branch to take
+  /// (whether a direction is occupied is a coin toss for the branch predictor).
+  int miss(const Vec3& n) const { return 1 - occupied_[cell(n)]; }
 
  private:
   // The cell is row floor(acos(z) / cell) and column floor((atan2(y, x) + pi) / cell). The scoring
@@ -172,20 +172,27 @@ void forEachIndex(std::size_t n, const ThreadBudget& threads, Fn&& fn) {
 }
 
 // The rotations Exp(v) R0 (Exp(v) without R0) for v on a cubic grid of `step` [rad] inside the
-// ball of `radius` [rad], each with its score(R) (scored in parallel), best first (stable: grid
-// order on ties).
-template <class Score>
-std::vector<std::pair<double, Mat3>> scoredGrid(double step, double radius, const std::optional<Mat3>& R0,
-                                                const ThreadBudget& threads, Score&& score) {
-  std::vector<std::pair<double, Mat3>> scored;
+// ball of `radius` [rad], in grid order.
+std::vector<Mat3> rotationGrid(double step, double radius, const std::optional<Mat3>& R0) {
+  std::vector<Mat3> grid;
   const int n = static_cast<int>(std::floor(radius / step));
   for (int a = -n; a <= n; ++a)
     for (int b = -n; b <= n; ++b)
       for (int c = -n; c <= n; ++c) {
         const Vec3 v = Vec3(a, b, c) * step;
         if (v.norm() > radius + kBallTolerance) continue;
-        scored.push_back({0.0, R0 ? Mat3(expSO3(v) * *R0) : expSO3(v)});
+        grid.push_back(R0 ? Mat3(expSO3(v) * *R0) : expSO3(v));
       }
+  return grid;
+}
+
+// rotationGrid's rotations, each with its score(R) (scored in parallel), best first (stable: grid
+// order on ties).
+template <class Score>
+std::vector<std::pair<double, Mat3>> scoredGrid(double step, double radius, const std::optional<Mat3>& R0,
+                                                const ThreadBudget& threads, Score&& score) {
+  std::vector<std::pair<double, Mat3>> scored;
+  for (const Mat3& R : rotationGrid(step, radius, R0)) scored.push_back({0.0, R});
   forEachIndex(scored.size(), threads, [&](std::size_t i) { scored[i].first = score(scored[i].second); });
   std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
   return scored;
@@ -227,25 +234,81 @@ struct KeyframeNormals {
 };
 
 // Lidar k's planar normals (kNormalSearchVoxelM voxels, kNormalSearchNeighbors neighbours) from
-// `keyframes` keyframes spread over the capture, each keyframe's valid normals thinned by
-// keep(c, valid, count, cols): keep column c of cols (the valid-th valid one, of count).
-template <class Keep>
-KeyframeNormals keyframeNormals(const KeyframedCapture& cap, int k, int keyframes, Keep&& keep) {
+// `keyframes` keyframes spread over the capture. Of a keyframe's cols downsampled points, only
+// every stride(cols)-th column's normal is computed (each costs a k-nearest search and an
+// eigen-decomposition, and the SO(3) search keeps a few hundred of tens of thousands); of those,
+// the valid ones thinned by keep(valid, count): keep the valid-th valid one, of count.
+template <class Stride, class Keep>
+KeyframeNormals keyframeNormals(const KeyframedCapture& cap, int k, int keyframes, Stride&& stride, Keep&& keep) {
   const KeyframedLidar& l = cap.lidars[k];
   KeyframeNormals out;
   for (const std::size_t i : spreadIndices(l.scans.size(), keyframes)) {
     const Eigen::Matrix3Xf pts = voxelDownsample(l.scans[i].points, kNormalSearchVoxelM);
     const NearestNeighbors tree(pts);
-    const Eigen::Matrix3Xd n = planarNormals(pts, tree, kNormalSearchNeighbors);
-    Eigen::Index count = 0;
-    for (Eigen::Index c = 0; c < n.cols(); ++c) count += n.col(c).squaredNorm() >= kMinNormalSquaredNorm;
+    std::vector<Vec3> valid;
+    for (Eigen::Index c = 0, every = std::max<Eigen::Index>(1, stride(pts.cols())); c < pts.cols(); c += every) {
+      const Vec3 n = planarNormal(pts, tree, kNormalSearchNeighbors, c);
+      if (n.squaredNorm() >= kMinNormalSquaredNorm) valid.push_back(n);
+    }
     out.to_world.push_back(cap.T_W_B[l.keyframe[i]].linear());
     out.blocks.emplace_back();
-    for (Eigen::Index c = 0, valid = 0; c < n.cols(); ++c)
-      if (n.col(c).squaredNorm() >= kMinNormalSquaredNorm && keep(c, valid++, count, n.cols()))
-        out.blocks.back().push_back(n.col(c));
+    for (std::size_t v = 0; v < valid.size(); ++v)
+      if (keep(v, valid.size())) out.blocks.back().push_back(valid[v]);
   }
   return out;
+}
+
+// separatedBest(grid scored by the share of `local`'s normals, turned by R_W_B(j) R, that fall on
+// an occupied direction of `base`), computed exactly without counting every normal of every
+// rotation. A score is hits / n, an integer over n, so it orders the grid by its misses (grid
+// order on ties) whatever order the normals are counted in. Those with at most m misses are a
+// prefix of that order; when the separated picks from that prefix alone reach `count`, they are
+// the picks from the whole grid, and a rotation is counted only until its (m + 1)-th miss. m
+// starts at 0 and doubles until the prefix is enough (at m >= n it is the whole grid). The
+// normals are counted in runs of kOccupancyRun, round robin over the keyframes, so that a
+// rotation meets its misses from every keyframe early; each run turns by one product R_W_B(j) R.
+std::vector<Mat3> bestOccupancy(const std::vector<Mat3>& grid, const KeyframeNormals& local, const DirectionSet& base,
+                                int count, double separation, const ThreadBudget& threads) {
+  constexpr std::size_t kOccupancyRun = 16;
+  struct Run {
+    std::size_t block, begin, end;
+  };
+  std::vector<Run> runs;
+  for (std::size_t begin = 0, left = 1; left > 0; begin += kOccupancyRun) {
+    left = 0;
+    for (std::size_t j = 0; j < local.blocks.size(); ++j)
+      if (begin < local.blocks[j].size()) {
+        runs.push_back({j, begin, std::min(begin + kOccupancyRun, local.blocks[j].size())});
+        ++left;
+      }
+  }
+  const long n = static_cast<long>(local.size());
+  struct Count {
+    std::size_t next_run = 0;
+    long misses = 0;
+  };
+  std::vector<Count> counts(grid.size());
+  for (long m = 0;; m = std::max(1L, 2 * m)) {
+    forEachIndex(grid.size(), threads, [&](std::size_t i) {
+      Count& c = counts[i];
+      for (; c.next_run < runs.size() && c.misses <= m; ++c.next_run) {
+        const Run& run = runs[c.next_run];
+        const Mat3 M = local.to_world[run.block] * grid[i];
+        const std::vector<Vec3>& block = local.blocks[run.block];
+        for (std::size_t q = run.begin; q < run.end; ++q) c.misses += base.miss(Vec3(M * block[q]));
+      }
+    });
+    std::vector<std::pair<double, Mat3>> prefix;
+    std::vector<std::size_t> order;
+    for (std::size_t i = 0; i < grid.size(); ++i)
+      if (counts[i].next_run == runs.size() && counts[i].misses <= m) order.push_back(i);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t x, std::size_t y) { return counts[x].misses < counts[y].misses; });
+    for (const std::size_t i : order)
+      prefix.push_back({n == 0 ? 0.0 : static_cast<double>(n - counts[i].misses) / static_cast<double>(n), grid[i]});
+    std::vector<Mat3> picks = separatedBest(prefix, count, separation);
+    if (static_cast<int>(picks.size()) >= count || m >= n) return picks;
+  }
 }
 
 }  // namespace
@@ -330,14 +393,11 @@ std::vector<Mat3> normalRotationCandidates(const KeyframedCapture& cap, int k, c
                                            const InitialGuessSettings& s, ThreadBudget threads) {
   const DirectionSet base(map.normals, s.normal_search_cell_deg);
   // Every stride-th column (about kNormalSearchNormalsPerScan per scan), where valid.
-  const KeyframeNormals local =
-      keyframeNormals(cap, k, s.normal_search_keyframes, [](Eigen::Index c, Eigen::Index, Eigen::Index, Eigen::Index cols) {
-        return c % std::max<Eigen::Index>(1, cols / kNormalSearchNormalsPerScan) == 0;
-      });
-  const auto scored = scoredGrid(s.normal_search_step_deg * kDeg, M_PI, std::nullopt, threads, [&](const Mat3& R) {
-    return local.mean(R, [&](const Vec3& w) { return base.occupancy(w); });
-  });
-  return separatedBest(scored, s.normal_search_candidates, s.normal_search_separation_deg * kDeg);
+  const KeyframeNormals local = keyframeNormals(
+      cap, k, s.normal_search_keyframes, [](Eigen::Index cols) { return cols / kNormalSearchNormalsPerScan; },
+      [](std::size_t, std::size_t) { return true; });
+  return bestOccupancy(rotationGrid(s.normal_search_step_deg * kDeg, M_PI, std::nullopt), local, base,
+                       s.normal_search_candidates, s.normal_search_separation_deg * kDeg, threads);
 }
 
 std::optional<Vec3> principalAxis(const std::vector<Mat3>& rotations) {
@@ -372,9 +432,10 @@ std::vector<Mat3> staticNormalRotationCandidates(const KeyframedCapture& cap, in
                                                  double radius, const InitialGuessSettings& s, ThreadBudget threads) {
   const DirectionDensity base(map.normals, s.normal_search_cell_deg);
   // Every stride-th valid normal (about kStaticSearchNormals per scan).
-  const KeyframeNormals local =
-      keyframeNormals(cap, k, s.normal_search_keyframes, [](Eigen::Index, Eigen::Index valid, Eigen::Index count, Eigen::Index) {
-        return valid % std::max<Eigen::Index>(1, count / kStaticSearchNormals) == 0;
+  const KeyframeNormals local = keyframeNormals(
+      cap, k, s.normal_search_keyframes, [](Eigen::Index) { return 1; },
+      [](std::size_t valid, std::size_t count) {
+        return valid % std::max<std::size_t>(1, count / static_cast<std::size_t>(kStaticSearchNormals)) == 0;
       });
   const auto scored = scoredGrid(s.static_search_step_deg * kDeg, radius, R0, threads, [&](const Mat3& R) {
     return local.mean(R, [&](const Vec3& w) { return static_cast<double>(base(w)); });

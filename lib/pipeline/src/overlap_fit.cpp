@@ -22,22 +22,24 @@ Eigen::Matrix3Xf concat(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b) {
 
 }  // namespace
 
-Eigen::Matrix3Xd planarNormals(const Eigen::Matrix3Xf& points, const NearestNeighbors& tree, int k) {
-  Eigen::Matrix3Xd normals = Eigen::Matrix3Xd::Zero(3, points.cols());
-  for (Eigen::Index i = 0; i < points.cols(); ++i) {
-    const auto nb = tree.knn(points.col(i).cast<double>(), k);
-    if (nb.size() < static_cast<std::size_t>(kMinNormalNeighbors)) continue;
-    Vec3 c = Vec3::Zero();
-    for (const auto& n : nb) c += points.col(n.index).cast<double>();
-    c /= static_cast<double>(nb.size());
-    Mat3 S = Mat3::Zero();
-    for (const auto& n : nb) {
-      const Vec3 d = points.col(n.index).cast<double>() - c;
-      S += d * d.transpose();
-    }
-    const Eigen::SelfAdjointEigenSolver<Mat3> es(S);
-    if (es.eigenvalues()(0) < kPlanarSpreadRatio * es.eigenvalues()(1)) normals.col(i) = es.eigenvectors().col(0);
+Vec3 planarNormal(const Eigen::Matrix3Xf& points, const NearestNeighbors& tree, int k, Eigen::Index i) {
+  const auto nb = tree.knn(points.col(i).cast<double>(), k);
+  if (nb.size() < static_cast<std::size_t>(kMinNormalNeighbors)) return Vec3::Zero();
+  Vec3 c = Vec3::Zero();
+  for (const auto& n : nb) c += points.col(n.index).cast<double>();
+  c /= static_cast<double>(nb.size());
+  Mat3 S = Mat3::Zero();
+  for (const auto& n : nb) {
+    const Vec3 d = points.col(n.index).cast<double>() - c;
+    S += d * d.transpose();
   }
+  const Eigen::SelfAdjointEigenSolver<Mat3> es(S);
+  return es.eigenvalues()(0) < kPlanarSpreadRatio * es.eigenvalues()(1) ? Vec3(es.eigenvectors().col(0)) : Vec3::Zero();
+}
+
+Eigen::Matrix3Xd planarNormals(const Eigen::Matrix3Xf& points, const NearestNeighbors& tree, int k) {
+  Eigen::Matrix3Xd normals(3, points.cols());
+  for (Eigen::Index i = 0; i < points.cols(); ++i) normals.col(i) = planarNormal(points, tree, k, i);
   return normals;
 }
 

@@ -37,6 +37,8 @@ struct BaseMap {
 inline constexpr int kMinNormalNeighbors = 5;
 inline constexpr double kPlanarSpreadRatio = 0.1;
 Eigen::Matrix3Xd planarNormals(const Eigen::Matrix3Xf& points, const NearestNeighbors& tree, int k);
+/// Column i of planarNormals (zero where not planar), for callers that need a few of them.
+Vec3 planarNormal(const Eigen::Matrix3Xf& points, const NearestNeighbors& tree, int k, Eigen::Index i);
 
 /// The base lidar's keyframe scans in W, voxelised at voxel_m, with a k-d tree and the planar
 /// normals of normal_neighbors neighbours, and its coarse copy.
