@@ -54,13 +54,44 @@ class NearestTree {
   /// distance; -1 when there is none.
   int nearest(const float q[3], float& bound2) const {
     if (nodes_.empty()) return -1;
-    int best = -1;
-    search(0, q, bound2, best);
-    return best < 0 ? -1 : point_[static_cast<std::size_t>(best)];
+    // Depth first, the near child first; each far child waits on the stack with its split
+    // plane's squared distance, and is searched only if that is still below the bound when its
+    // turn comes (after everything below the near child).
+    struct Deferred {
+      int id;
+      float plane2;
+    };
+    Deferred stack[kMaxDepth];
+    int top = 0, best = -1, id = 0;
+    for (;;) {
+      const Node& node = nodes_[static_cast<std::size_t>(id)];
+      if (node.dim >= 0) {
+        const float diff = q[node.dim] - node.split;
+        stack[top++] = {diff < 0.0f ? node.b : node.a, diff * diff};
+        id = diff < 0.0f ? node.a : node.b;
+        continue;
+      }
+      for (int i = node.a; i < node.b; ++i) {
+        const float* p = &points_[3 * static_cast<std::size_t>(i)];
+        const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+        const float d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 < bound2) {
+          bound2 = d2;
+          best = i;
+        }
+      }
+      do {
+        if (top == 0) return best < 0 ? -1 : point_[static_cast<std::size_t>(best)];
+        --top;
+      } while (!(stack[top].plane2 < bound2));
+      id = stack[top].id;
+    }
   }
 
  private:
   static constexpr int kNearestLeaf = 8;
+  /// Median splits halve the points, so a tree of int-indexed points is at most 31 levels deep.
+  static constexpr int kMaxDepth = 32;
   struct Node {
     float split = 0.0f;
     int dim = -1;     ///< -1: a leaf
@@ -89,25 +120,6 @@ class NearestTree {
     const int above = split(xyz, order, mid, hi);
     nodes_[static_cast<std::size_t>(id)] = {at, d, below, above};
     return id;
-  }
-
-  void search(int id, const float q[3], float& bound2, int& best) const {
-    const Node& node = nodes_[static_cast<std::size_t>(id)];
-    if (node.dim < 0) {
-      for (int i = node.a; i < node.b; ++i) {
-        const float* p = &points_[3 * static_cast<std::size_t>(i)];
-        const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-        const float d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 < bound2) {
-          bound2 = d2;
-          best = i;
-        }
-      }
-      return;
-    }
-    const float diff = q[node.dim] - node.split;
-    search(diff < 0.0f ? node.a : node.b, q, bound2, best);
-    if (diff * diff < bound2) search(diff < 0.0f ? node.b : node.a, q, bound2, best);
   }
 
   std::vector<Node> nodes_;
