@@ -273,15 +273,13 @@ std::vector<Mat3> bestOccupancy(const std::vector<Mat3>& grid, const KeyframeNor
   struct Run {
     std::size_t block, begin, end;
   };
+  std::size_t longest = 0;
+  for (const auto& block : local.blocks) longest = std::max(longest, block.size());
   std::vector<Run> runs;
-  for (std::size_t begin = 0, left = 1; left > 0; begin += kOccupancyRun) {
-    left = 0;
+  for (std::size_t begin = 0; begin < longest; begin += kOccupancyRun)
     for (std::size_t j = 0; j < local.blocks.size(); ++j)
-      if (begin < local.blocks[j].size()) {
+      if (begin < local.blocks[j].size())
         runs.push_back({j, begin, std::min(begin + kOccupancyRun, local.blocks[j].size())});
-        ++left;
-      }
-  }
   const long n = static_cast<long>(local.size());
   struct Count {
     std::size_t next_run = 0;
